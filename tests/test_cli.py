@@ -107,7 +107,10 @@ def test_modes_json_paper_values():
 
 def test_response_json_keys_and_poles():
     data = run_json("response", "--convention", "paper")
-    assert set(data) == {"Y1", "Y2", "X1", "X2", "zeta", "tsr", "poles"}
+    undamped = {"Y1", "Y2", "X1", "X2", "zeta"}
+    assert set(data) == undamped | {f"{k}_damped" for k in undamped} | {
+        "tsr", "poles", "warnings"}
+    assert data["warnings"] == []  # wm = 49.23 rad/s is 20 % from the nearest pole
     # Section 6.1: poles 5.9, 17.7, 61.9, 185.8 rad/s (read from the paper's plot: 0.1)
     assert data["poles"] == pytest.approx([5.9, 17.7, 61.9, 185.8], abs=0.05)
     assert data["zeta"] > 3  # Section 6.1: VB amplitude more than three times IB's

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from vibrosync.errors import ResonanceWarning
 from vibrosync.modal import natural_frequencies
 from vibrosync.params import ParameterError, preset
 from vibrosync.response import (
@@ -138,12 +139,14 @@ def test_poles_are_zeros_of_the_denominators(direction: str, convention: str) ->
 def test_amplitude_curve_infinite_at_exact_resonance_without_warning() -> None:
     # Exact D = 0 built in floating point: ky1 = 0 decouples the VB and ky2 = M2 wm^2 puts
     # the IB exactly on resonance (n_y2^2 = 1.0 exactly).  Y2 must be inf (not NaN, not a
-    # large finite number), Y1 = 0 (decoupled VB), zeta = 0; no RuntimeWarning.
+    # large finite number), Y1 = 0 (decoupled VB), zeta = 0; no RuntimeWarning, only the
+    # ResonanceWarning that says the set sits on a pole.
     wm = 49.23
     p = preset("table1", ky1=0.0, ky2=90.0 * wm**2, a21=1.0)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        amp = amplitudes(p)
+        with pytest.warns(ResonanceWarning, match="is at the pole 49.23 rad/s"):
+            amp = amplitudes(p)
         mu = amplification(p, "y")
         ss = steady_state(p, num=9)
     assert mu.D1 == 0.0

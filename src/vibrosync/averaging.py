@@ -91,8 +91,9 @@ from scipy import optimize
 from scipy.integrate._ivp import dop853_coefficients as _co
 
 from vibrosync.dynamics import N_MECH, Mount, machine_rhs, pack_params
+from vibrosync.errors import AveragingError, ParameterError
 from vibrosync.motors import DQMotor, IdealDrive, KlossMotor, operating_point, with_supply_frequency
-from vibrosync.params import ParameterError, Params
+from vibrosync.params import Params
 
 __all__ = [
     "PeriodicOrbit",
@@ -138,10 +139,6 @@ _B = np.ascontiguousarray(_co.B, dtype=np.float64)
 _C = np.ascontiguousarray(_co.C[:12], dtype=np.float64)
 
 _BODY = np.array([0, 1, 2, 3, 4, 5, 8, 9, 10, 11, 12, 13])  # body states in y
-
-
-class AveragingError(ParameterError):
-    """Invalid input of the numerical averaging (a ValueError naming field, value, unit)."""
 
 
 # ======================================================================================

@@ -1,8 +1,13 @@
 """The ``vibrosync`` command line.
 
 Every analysis command takes the same parameter options (``--preset``, ``--config``,
-``--set NAME=VALUE``, ``--convention``, ``--json``).  User errors print one line on stderr
-and exit with code 2; set ``VIBROSYNC_DEBUG=1`` to see the traceback instead.
+``--set NAME=VALUE``, ``--convention``, ``--json``).  Every expected failure prints one line
+on stderr naming what failed and what to do, with the exit code of its class
+(:mod:`vibrosync.errors`): 2 for bad input, 1 for a run that failed (an output that cannot
+be written, a run cut short), 130 after Ctrl-C.  Anything else is a bug and shows its
+traceback; ``VIBROSYNC_DEBUG=1`` shows the traceback of handled errors too.  Warnings about
+results (a pole, an undefined phase difference) go to stderr, or into the ``warnings`` list
+of ``--json`` output; progress goes to stderr only.
 
 The CLI holds no physics: it parses options, calls the library, prints results.
 """
@@ -14,6 +19,8 @@ import json
 import math
 import os
 import sys
+import time
+import warnings
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from enum import StrEnum
@@ -23,15 +30,22 @@ from typing import Annotated, Any, TypeVar
 import numpy as np
 import typer
 
+from vibrosync._io import check_output_dir, check_output_file
+from vibrosync.errors import (
+    EXIT_INTERRUPTED,
+    CliError,
+    VibrosyncError,
+    VibrosyncWarning,
+)
 from vibrosync.params import (
-    ParameterError,
     Params,
     field_unit,
-    load_toml,
+    from_mapping,
     parse_assignment,
     parse_value,
     preset,
     preset_names,
+    read_toml,
 )
 
 app = typer.Typer(
@@ -47,8 +61,7 @@ app = typer.Typer(
 )
 
 
-class CliError(Exception):
-    """A user error detected by the CLI itself (message printed, exit code 2)."""
+__all__ = ["app", "main", "build_params", "parse_kick", "CliError"]
 
 
 class ConventionChoice(StrEnum):
@@ -70,24 +83,67 @@ class BackendChoice(StrEnum):
 F = TypeVar("F", bound=Callable[..., Any])
 
 
-def _fail(message: str) -> None:
-    typer.echo(f"error: {message}", err=True)
-    raise typer.Exit(code=2)
+def _one_line(exc: BaseException) -> str:
+    text = str(exc).strip()
+    return " ".join(text.split()) if text else type(exc).__name__
+
+
+#: What to tell the user after Ctrl-C in the running command (set by the command).
+_INTERRUPT_HINT = {"text": "nothing was written"}
+
+
+def _on_interrupt(text: str) -> None:
+    """Set the line printed if the user presses Ctrl-C from here on."""
+    _INTERRUPT_HINT["text"] = text
 
 
 def _cli_errors(func: F) -> F:
-    """Turn user errors into a one-line message and exit code 2 (no traceback)."""
+    """Turn the package's errors (:class:`~vibrosync.errors.VibrosyncError`) into one line
+    on stderr and their exit code, Ctrl-C into exit code 130; anything else is a bug and
+    keeps its traceback."""
 
     @functools.wraps(func)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
+        debug = bool(os.environ.get("VIBROSYNC_DEBUG"))
+        _INTERRUPT_HINT["text"] = "nothing was written"
         try:
             return func(*args, **kwargs)
-        except (ParameterError, CliError, ValueError, FileNotFoundError) as exc:
-            if os.environ.get("VIBROSYNC_DEBUG"):
+        except VibrosyncError as exc:
+            if debug:
                 raise
-            _fail(str(exc).splitlines()[0] if str(exc) else type(exc).__name__)
+            typer.echo(f"error: {_one_line(exc)}", err=True)
+            raise typer.Exit(code=exc.exit_code) from None
+        except KeyboardInterrupt:
+            if debug:
+                raise
+            typer.echo(f"interrupted: {_INTERRUPT_HINT['text']}", err=True)
+            raise typer.Exit(code=EXIT_INTERRUPTED) from None
 
     return wrapper  # type: ignore[return-value]
+
+
+@contextmanager
+def _result_warnings() -> Iterator[list[str]]:
+    """Collect the package's warnings about results raised inside the block.
+
+    The list is filled when the block ends; other warnings are shown as usual.
+    """
+    notes: list[str] = []
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", VibrosyncWarning)
+        yield notes
+    for w in caught:
+        if issubclass(w.category, VibrosyncWarning):
+            text = " ".join(str(w.message).split())
+            if text not in notes:
+                notes.append(text)
+        else:
+            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+
+
+def _print_warnings(notes: Sequence[str]) -> None:
+    for text in notes:
+        typer.echo(f"warning: {text}", err=True)
 
 
 # ---------------------------------------------------------------------- common options
@@ -123,11 +179,45 @@ JsonOpt = Annotated[
 ]
 
 
+def _given(option: str) -> bool:
+    """True if the user gave the option ``option`` (a parameter name) on the command line."""
+    try:
+        from typer._click.core import ParameterSource
+        from typer.main import get_current_context
+
+        ctx = get_current_context(silent=True)
+    except ImportError:  # pragma: no cover - another typer layout: assume given
+        return True
+    if ctx is None:
+        return True
+    return ctx.get_parameter_source(option) not in (ParameterSource.DEFAULT, None)
+
+
+def _effective_preset(preset_name: str, config: Path | None) -> str:
+    """The preset the set is built on: ``--preset``, or the config file's ``preset`` key
+    when ``--preset`` was not given; both given and different is an error."""
+    if config is None:
+        return preset_name
+    data = read_toml(config)
+    in_file = data.get("preset")
+    if not isinstance(in_file, str):  # absent, or a wrong type that from_mapping reports
+        return preset_name
+    if _given("preset_name") and in_file != preset_name:
+        raise CliError(
+            f"--preset {preset_name} conflicts with preset = {in_file!r} in {str(config)!r}; "
+            "give only one of them"
+        )
+    return str(in_file)
+
+
 def build_params(preset_name: str, config: Path | None, sets: Sequence[str] | None) -> Params:
-    """Parameters from ``--preset`` (or the file's ``preset`` key), ``--config``, ``--set``."""
+    """Parameters from ``--preset`` (or the file's ``preset`` key), ``--config``, ``--set``.
+
+    An explicit ``--preset`` that differs from the file's ``preset`` key is an error.
+    """
     if config is not None:
-        # the file's own `preset = ...` key, if any, wins over --preset
-        params = load_toml(config, base=preset_name)
+        base = _effective_preset(preset_name, config)
+        params = from_mapping(read_toml(config), str(config), base=base)
     else:
         params = preset(preset_name)
     changes: dict[str, float] = {}
@@ -193,12 +283,31 @@ def _scalar_params(preset_name: str, config: Path | None, sets: Sequence[str] | 
     return params
 
 
-def _emit(title: str, data: dict[str, Any], units: dict[str, str], as_json: bool) -> None:
-    """Print ``data`` as JSON or as a table with the unit of each key."""
+def _emit(
+    title: str,
+    data: dict[str, Any],
+    units: dict[str, str],
+    as_json: bool,
+    notes: Sequence[str] | None = None,
+) -> None:
+    """Print ``data`` as JSON or as a table with the unit of each key.
+
+    With ``notes`` (warnings about the results) JSON output carries a ``warnings`` list and
+    table output prints them on stderr.
+    """
     if as_json:
-        _print_json(data)
+        _print_json(data if notes is None else {**data, "warnings": list(notes)})
     else:
         _print_table(title, [(k, v, units.get(k, "")) for k, v in data.items()])
+        _print_warnings(notes or ())
+
+
+def _check_physical(params: Params) -> None:
+    """The limits the simulator applies (a bare IB of positive mass and inertia), so that
+    no command prints numbers for a machine that cannot exist."""
+    from vibrosync.dynamics import check_mechanics
+
+    check_mechanics(params)
 
 
 # ---------------------------------------------------------------------- commands
@@ -219,7 +328,8 @@ def params_cmd(
         _print_json(data)
         return
     _print_table(
-        f"parameters ({preset_name})", [(k, v, field_unit(k)) for k, v in data.items()]
+        f"parameters ({_effective_preset(preset_name, config)})",
+        [(k, v, field_unit(k)) for k, v in data.items()],
     )
 
 
@@ -234,6 +344,7 @@ def modes_cmd(
 ) -> None:
     """Natural frequencies of the x, y and psi chains (Eq. 11-14), rad/s."""
     params = _scalar_params(preset_name, config, sets)
+    _check_physical(params)
     from vibrosync.modal import natural_frequencies
 
     data = {d: natural_frequencies(params, d).tolist() for d in ("x", "y", "psi")}
@@ -251,22 +362,32 @@ def response_cmd(
 ) -> None:
     """Steady-state amplitudes Y1, Y2, X1, X2, zeta (Eq. 10, 15), TSR and poles."""
     params = _scalar_params(preset_name, config, sets)
-    from vibrosync.response import amplitudes, poles, trajectory_size_ratio
+    _check_physical(params)
+    from vibrosync.response import (
+        amplitudes,
+        damped_amplitudes,
+        poles,
+        trajectory_size_ratio,
+    )
 
     conv = convention.value
-    amp = amplitudes(params, convention=conv)
-    data = {
-        "Y1": float(amp.Y1),
-        "Y2": float(amp.Y2),
-        "X1": float(amp.X1),
-        "X2": float(amp.X2),
-        "zeta": float(amp.zeta),
-        "tsr": float(trajectory_size_ratio(params, body=1, convention=conv)),
-        "poles": np.asarray(poles(params, "y")).tolist(),
-    }
-    units = {"Y1": "m", "Y2": "m", "X1": "m", "X2": "m", "zeta": "1", "tsr": "1"}
+    with _result_warnings() as notes:
+        amp = amplitudes(params, convention=conv)
+        damped = damped_amplitudes(params)
+        tsr = trajectory_size_ratio(params, body=1, convention=conv)
+    # the undamped Eq. 10 values the paper uses, and beside them the damped steady state
+    # (exact FRF with the damping fields): finite at a pole, changed by the damping
+    data: dict[str, Any] = {}
+    for name in ("Y1", "Y2", "X1", "X2", "zeta"):
+        data[name] = float(getattr(amp, name))
+    for name in ("Y1", "Y2", "X1", "X2", "zeta"):
+        data[f"{name}_damped"] = float(getattr(damped, name))
+    data["tsr"] = float(tsr)
+    data["poles"] = np.asarray(poles(params, "y")).tolist()
+    units = {k: ("1" if k.startswith(("zeta", "tsr")) else "m") for k in data}
     units["poles"] = "rad/s"
-    _emit(f"steady-state response ({conv} convention)", data, units, as_json)
+    title = f"steady-state response ({conv} convention; *_damped: exact damped FRF)"
+    _emit(title, data, units, as_json, notes)
 
 
 @app.command("sync", short_help="Synchronization: A, B, H1, stable phase difference (Eq 20-27).")
@@ -280,10 +401,12 @@ def sync_cmd(
 ) -> None:
     """Synchronization theory: A, B (Eq. 22), H1 (Eq. 26), stable phase difference (Eq. 27)."""
     params = _scalar_params(preset_name, config, sets)
+    _check_physical(params)
     from vibrosync.synchronization import sync_coefficients
 
     conv = convention.value
-    res = sync_coefficients(params, convention=conv)
+    with _result_warnings() as notes:
+        res = sync_coefficients(params, convention=conv)
     data = {
         "A": float(res.A),
         "B": float(res.B),
@@ -296,7 +419,12 @@ def sync_cmd(
     units = dict.fromkeys(("A", "B", "H1"), "1")
     units.update(dict.fromkeys(("chi", "theta_stable", "theta_unstable"), "rad"))
     units["capture_torque"] = "N*m"
-    _emit(f"synchronization ({conv} convention)", data, units, as_json)
+    _emit(f"synchronization ({conv} convention)", data, units, as_json, notes)
+
+
+def _check_t_end(t_end: float, option: str = "--t-end") -> None:
+    if not (math.isfinite(t_end) and t_end > 0):
+        raise CliError(f"{option} = {t_end!r}: must be finite and > 0 (unit: s)")
 
 
 def parse_kick(text: str) -> tuple[float, float]:
@@ -311,20 +439,44 @@ def parse_kick(text: str) -> tuple[float, float]:
 
 
 @contextmanager
-def _progress(description: str, total: float) -> Iterator[Callable[[float], None]]:
-    """A Rich progress bar on stderr; yields ``update(done)``."""
-    from rich.console import Console
-    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+def _progress(
+    description: str, total: float, *, unit: str | None = None
+) -> Iterator[Callable[[float], None]]:
+    """A Rich progress bar on stderr (never stdout, so ``--json`` stays clean); yields
+    ``update(done)``.  With ``unit`` it shows done/total, the rate and the time left.
 
-    console = Console(stderr=True)
+    Shown when stderr is a terminal, or when ``VIBROSYNC_PROGRESS=1``.
+    """
+    from rich.console import Console
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        ProgressColumn,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+    from rich.text import Text
+
+    class _Rate(ProgressColumn):
+        def render(self, task: Any) -> Text:
+            speed = task.finished_speed or task.speed
+            return Text(f"{speed:.3g} {unit}/s" if speed else f"- {unit}/s")
+
+    forced = bool(os.environ.get("VIBROSYNC_PROGRESS"))
+    console = Console(stderr=True, force_terminal=True if forced else None)
+    columns: list[Any] = [TextColumn("{task.description}"), BarColumn()]
+    if unit is not None:
+        columns += [MofNCompleteColumn(), TextColumn(unit), _Rate(), TimeElapsedColumn()]
+    else:
+        columns.append(TextColumn("{task.percentage:>5.1f}%"))
+    columns.append(TimeRemainingColumn())
     with Progress(
-        TextColumn("{task.description}"),
-        BarColumn(),
-        TextColumn("{task.percentage:>5.1f}%"),
-        TimeRemainingColumn(),
+        *columns,
         console=console,
-        transient=True,
-        disable=not console.is_terminal and not os.environ.get("VIBROSYNC_PROGRESS"),
+        transient=not forced,
+        disable=not console.is_terminal and not forced,
     ) as progress:
         task = progress.add_task(description, total=total)
         yield lambda done: progress.update(task, completed=done)
@@ -340,7 +492,10 @@ def simulate_cmd(
     kick: Annotated[
         list[str] | None,
         typer.Option(
-            "--kick", help="Perturbation TIME:DPHI added to EB2's phase (repeatable), e.g. 20:pi/2."
+            "--kick",
+            help="Perturbation TIME:DPHI added to EB2's phase (repeatable), e.g. 20:pi/2; "
+            "TIME inside (0, --t-end).  Default: the paper's 20:pi/2 when --t-end > 20 s, "
+            "no kick otherwise.",
         ),
     ] = None,
     motor: Annotated[MotorChoice, typer.Option("--motor", help="Motor model.")] = (
@@ -349,8 +504,12 @@ def simulate_cmd(
     backend: Annotated[
         BackendChoice, typer.Option("--backend", help="compiled (Numba) or scipy (solve_ivp).")
     ] = BackendChoice.compiled,
-    rtol: Annotated[float, typer.Option("--rtol")] = 1e-8,
-    atol: Annotated[float, typer.Option("--atol")] = 1e-10,
+    rtol: Annotated[float, typer.Option("--rtol", help="Relative tolerance, 1e-14 to 1e-2.")] = (
+        1e-8
+    ),
+    atol: Annotated[float, typer.Option("--atol", help="Absolute tolerance, 1e-16 to 1e-4.")] = (
+        1e-10
+    ),
     out: Annotated[Path | None, typer.Option("--out", help="Write the run as NetCDF.")] = None,
     as_json: JsonOpt = False,
 ) -> None:
@@ -358,10 +517,27 @@ def simulate_cmd(
     params = _scalar_params(preset_name, config, sets)
     from vibrosync import simulation
 
-    if t_end <= 0 or not math.isfinite(t_end):
-        raise CliError(f"--t-end = {t_end!r}: must be > 0 (unit: s)")
-    kicks = [parse_kick(k) for k in kick] if kick is not None else [(20.0, math.pi / 2)]
-    events = tuple(simulation.Kick(t=t, rotor=2, dphi=d) for t, d in kicks if t < t_end)
+    _check_t_end(t_end)
+    for option, value, (lo, hi) in (
+        ("--rtol", rtol, simulation.RTOL_RANGE),
+        ("--atol", atol, simulation.ATOL_RANGE),
+    ):
+        if not lo <= value <= hi:
+            raise CliError(f"{option} = {value!r}: must be in [{lo:g}, {hi:g}] (unit: 1)")
+    if kick is not None:
+        kicks = [parse_kick(k) for k in kick]
+        for (t, _), text in zip(kicks, kick, strict=True):
+            if not 0 < t < t_end:
+                raise CliError(
+                    f"--kick {text}: time {t:g} s is outside the run (0, --t-end = {t_end:g} s); "
+                    "move the kick or lengthen --t-end"
+                )
+    else:  # the paper's perturbation, when the run reaches it
+        kicks = [(20.0, math.pi / 2)] if t_end > 20.0 else []
+    events = tuple(simulation.Kick(t=t, rotor=2, dphi=d) for t, d in kicks)
+    if out is not None:  # before the run, not after it
+        check_output_file(out, what="--out NetCDF file")
+    _on_interrupt("the simulation was stopped; nothing was written")
     motors = simulation.default_motors(params, kind=motor.value)
     kwargs: dict[str, Any] = dict(
         motors=motors, t_end=t_end, events=events, rtol=rtol, atol=atol, backend=backend.value
@@ -380,7 +556,8 @@ def simulate_cmd(
         _print_json(summary)
     else:
         rows = [(k, v, "") for k, v in summary.items()]
-        _print_table(f"simulation ({preset_name}, {motor.value} motors)", rows)
+        name = _effective_preset(preset_name, config)
+        _print_table(f"simulation ({name}, {motor.value} motors)", rows)
     if result.status != "ok":
         typer.echo(f"warning: simulation {result.status}: {result.message}", err=True)
         raise typer.Exit(code=1)
@@ -431,11 +608,27 @@ def sweep_cmd(
     from vibrosync import sweep as sweep_mod
     from vibrosync.quantities import closed_form
 
-    axes = dict(sweep_mod.parse_axis(a) for a in axis)
+    axes: dict[str, Any] = {}
+    given: dict[str, str] = {}
+    for text in axis:
+        name, values = sweep_mod.parse_axis(text)
+        if name in given:
+            raise CliError(
+                f"--axis {name} is given twice ({given[name]!r} and {text!r}); give each axis "
+                "once (list values as NAME=V1,V2,...)"
+            )
+        given[name] = text
+        axes[name] = values
     if simulate == (quantity is not None):
         raise CliError("give exactly one of --quantity NAMES or --simulate")
     if scheduler is not None and workers is not None:
         raise CliError("--scheduler and --workers exclude each other")
+    if workers is not None and workers < 1:
+        raise CliError(f"--workers = {workers}: must be >= 1")
+    if chunk_size is not None and chunk_size < 1:
+        raise CliError(f"--chunk-size = {chunk_size}: must be >= 1")
+    if simulate:
+        _check_t_end(t_end)
     executor: Any = scheduler if scheduler is not None else workers
     if simulate:
         kwargs: dict[str, Any] = {
@@ -445,7 +638,12 @@ def sweep_cmd(
     else:
         kwargs = {"quantity": closed_form(quantity or "", convention=convention.value)}
     grid = sweep_mod.Grid(axes)
-    with _progress(f"sweep of {grid.size} points", grid.size) as update:
+    _check_store(store)
+    _on_interrupt(
+        f"sweep stopped; completed chunks are kept in {str(store)!r}: run the same command "
+        "again to resume"
+    )
+    with _progress(f"sweep of {grid.size} points", grid.size, unit="points") as update:
         ds = sweep_mod.sweep(
             params,
             grid,
@@ -457,24 +655,53 @@ def sweep_cmd(
         )
     status = ds["status"].values.ravel().astype(str)
     counts = {str(k): int(v) for k, v in zip(*np.unique(status, return_counts=True), strict=True)}
+    failures = _failure_summary(status, ds["message"].values.ravel())
     data = {
         "store": str(store),
         "dims": {k: int(v) for k, v in ds.sizes.items()},
         "variables": [str(v) for v in ds.data_vars],
         "status": counts,
+        "failures": failures,
     }
     if as_json:
         _print_json(data)
         return
-    _print_table(
-        f"sweep stored in {store}",
-        [
-            ("points", int(status.size), ""),
-            ("dims", ", ".join(f"{k}={v}" for k, v in data["dims"].items()), ""),
-            ("variables", ", ".join(data["variables"]), ""),
-            ("status", ", ".join(f"{k or 'pending'}: {v}" for k, v in counts.items()), ""),
-        ],
-    )
+    rows: list[tuple[str, Any, str]] = [
+        ("points", int(status.size), ""),
+        ("dims", ", ".join(f"{k}={v}" for k, v in data["dims"].items()), ""),
+        ("variables", ", ".join(data["variables"]), ""),
+        ("status", ", ".join(f"{k or 'pending'}: {v}" for k, v in counts.items()), ""),
+    ]
+    rows += [(f"{f['status']} x{f['count']}", f["message"], "") for f in failures]
+    _print_table(f"sweep stored in {store}", rows)
+
+
+#: Distinct failure messages listed in the sweep summary.
+_MAX_FAILURES_SHOWN = 5
+
+
+def _failure_summary(status: np.ndarray, message: np.ndarray) -> list[dict[str, Any]]:
+    """The distinct (status, message) pairs of the points that did not succeed, commonest
+    first, so that a failed point shows why and not only a count."""
+    bad = (status != "ok") & (status != "")
+    pairs: dict[tuple[str, str], int] = {}
+    for st, msg in zip(status[bad], message[bad], strict=True):
+        key = (str(st), " ".join(str(msg).split())[:300])
+        pairs[key] = pairs.get(key, 0) + 1
+    ranked = sorted(pairs.items(), key=lambda kv: -kv[1])[:_MAX_FAILURES_SHOWN]
+    return [{"status": s, "message": m, "count": c} for (s, m), c in ranked]
+
+
+def _check_store(store: Path) -> None:
+    """Fail before any computation when the sweep store cannot be written."""
+    if store.exists() and not store.is_dir():
+        raise CliError(
+            f"--store {str(store)!r} is a file, not a Zarr store folder; choose another path"
+        )
+    if store.exists():
+        check_output_dir(store, what="sweep store", create=False)
+    else:
+        check_output_dir(store.parent, what="folder of the sweep store", create=False)
 
 
 @app.command("sweep-plot")
@@ -487,9 +714,21 @@ def sweep_plot_cmd(
     ] = None,
 ) -> None:
     """Quick heat map (2 axes) or line plot (1 axis) of one variable of a sweep store."""
+    from matplotlib.figure import Figure
+
+    from vibrosync._io import atomic_write_with
     from vibrosync.figures import plot_sweep
     from vibrosync.sweep import open_sweep
 
+    target = out if out is not None else store.with_name(f"{store.stem}-{var}.png")
+    fmt = target.suffix.lstrip(".").lower()
+    supported = Figure().canvas.get_supported_filetypes()
+    if fmt not in supported:
+        raise CliError(
+            f"--out {str(target)!r}: unknown image format {fmt or '(none)'!r}; use one of "
+            f"{', '.join(sorted(supported))}"
+        )
+    check_output_file(target, what="image")  # before reading and drawing
     if not store.exists():
         raise CliError(f"no sweep store at {str(store)!r}")
     ds = open_sweep(store)
@@ -497,8 +736,9 @@ def sweep_plot_cmd(
         names = ", ".join(map(str, ds.data_vars))
         raise CliError(f"{var!r} is not in the store (variables: {names})")
     drawn = plot_sweep(ds, var)
-    target = out if out is not None else store.with_name(f"{store.stem}-{var}.png")
-    drawn["figure"].savefig(target, dpi=150)
+    atomic_write_with(
+        target, lambda fh: drawn["figure"].savefig(fh, format=fmt, dpi=150), what="image"
+    )
     typer.echo(f"wrote {target}")
 
 
@@ -536,6 +776,16 @@ def lock_range_cmd(
 
     if motor is MotorChoice.ideal:
         raise CliError("--motor ideal: ideal drives cannot be detuned into or out of lock")
+    _check_t_end(t_end)
+    if not (math.isfinite(window) and 0 < window < t_end):
+        raise CliError(f"--window = {window!r}: must be in (0, --t-end = {t_end!r}) (unit: s)")
+    for option, value in (("--step", step), ("--tolerance", tolerance)):
+        if value is not None and not (math.isfinite(value) and value > 0):
+            raise CliError(
+                f"{option} = {value!r}: must be finite and > 0 (unit of --param {param})"
+            )
+    if step is not None and tolerance is not None and tolerance > step:
+        raise CliError(f"--tolerance = {tolerance!r}: must not exceed --step = {step!r}")
     count = {"n": 0}
 
     def on_probe(_: Any) -> None:
@@ -562,7 +812,8 @@ def lock_range_cmd(
         for k in ("locked_min", "locked_max", "theta_center", "center", "half_width", "fit_rms")
     ]
     rows.append(("probes", len(data["points"]), ""))
-    _print_table(f"locking range of {param} ({preset_name}, {motor.value} motors)", rows)
+    name = _effective_preset(preset_name, config)
+    _print_table(f"locking range of {param} ({name}, {motor.value} motors)", rows)
 
 
 @app.command("reproduce")
@@ -576,6 +827,11 @@ def reproduce_cmd(
     ] = False,
 ) -> None:
     """Regenerate every figure and table of the paper and write report.html/.md/summary.json."""
+    check_output_dir(out, what="--out folder")  # before the first stage, not after it
+    _on_interrupt(
+        f"reproduction stopped; the files written so far are in {str(out)!r}: run the same "
+        "command again to regenerate everything"
+    )
     from vibrosync import report
 
     with _stage_progress() as progress:
@@ -586,18 +842,42 @@ def reproduce_cmd(
 
 @contextmanager
 def _stage_progress() -> Iterator[Any]:
+    """``report.reproduce`` progress on stderr: "stage i of N", elapsed time, an estimate
+    of the time left (the mean stage time so far times the stages left: stages differ a
+    lot, so it is rough and says so)."""
     from rich.console import Console
 
-    console = Console(stderr=True)
+    console = Console(stderr=True, highlight=False)
+    t0 = time.perf_counter()
+    done = {"n": 0}
 
     def progress(stage: str, status: str = "start", **info: Any) -> None:
+        elapsed = time.perf_counter() - t0
         if status == "start":
-            console.print(f"[bold]{stage}[/bold] ...")
+            i, total = int(info.get("index", done["n"])) + 1, info.get("total", "?")
+            left = ""
+            if done["n"] and isinstance(total, int):
+                rest = elapsed / done["n"] * (total - done["n"])
+                left = f", about {_duration(rest)} left (rough)"
+            title = info.get("title", stage)
+            console.print(
+                f"[bold]stage {i} of {total}[/bold]: {title} "
+                f"(elapsed {_duration(elapsed)}{left})"
+            )
         else:
-            extra = ", ".join(f"{k}={v}" for k, v in info.items())
-            console.print(f"  {stage}: {status}{' (' + extra + ')' if extra else ''}")
+            done["n"] += 1
+            wall = info.get("wall_s")
+            message = info.get("message") or ""
+            took = f" in {_duration(float(wall))}" if wall is not None else ""
+            console.print(f"  {stage}: {status}{took}{': ' + message if message else ''}")
 
     yield progress
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 60:
+        return f"{seconds:.0f} s"
+    return f"{int(seconds // 60)} min {int(seconds % 60):02d} s"
 
 
 def main() -> None:

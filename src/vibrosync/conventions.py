@@ -18,6 +18,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
+from vibrosync.errors import ParameterError
+
 __all__ = ["Convention", "PAPER", "CONSISTENT", "get_convention", "ConventionLike"]
 
 
@@ -44,9 +46,9 @@ class Convention:
 
     def __post_init__(self) -> None:
         if self.psi_ratio not in ("M", "J"):
-            raise ValueError(f"psi_ratio = {self.psi_ratio!r}: expected 'M' or 'J'")
+            raise ParameterError(f"psi_ratio = {self.psi_ratio!r}: expected 'M' or 'J'")
         if self.chi_rule not in ("arctan", "atan2"):
-            raise ValueError(f"chi_rule = {self.chi_rule!r}: expected 'arctan' or 'atan2'")
+            raise ParameterError(f"chi_rule = {self.chi_rule!r}: expected 'arctan' or 'atan2'")
 
 
 PAPER = Convention("paper", psi_ratio="M", chi_rule="arctan")
@@ -64,6 +66,6 @@ def get_convention(convention: ConventionLike) -> Convention:
     try:
         return _BY_NAME[convention]
     except (KeyError, TypeError):
-        raise ValueError(
+        raise ParameterError(
             f"convention = {convention!r}: expected 'paper' or 'consistent'"
         ) from None

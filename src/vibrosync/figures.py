@@ -24,6 +24,8 @@ from matplotlib import colors
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
+from vibrosync.errors import ParameterError
+
 __all__ = [
     "CONVENTION_LABELS",
     "CONVENTION_STYLES",
@@ -83,13 +85,21 @@ def save(fig: Figure, stem: str | Any, formats: Sequence[str] = ("png", "svg")) 
     """Write ``fig`` as ``stem.png`` and ``stem.svg``; return the paths written."""
     from pathlib import Path
 
+    from vibrosync._io import atomic_write_with, output_error
+
     stem = Path(stem)
-    stem.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        stem.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise output_error("figure folder", stem.parent, exc) from None
     out = []
     for fmt in formats:
         path = stem.with_suffix("." + fmt)
-        # the figures use constrained layout, so no second "tight" layout pass is needed
-        fig.savefig(path, format=fmt)
+        # the figures use constrained layout, so no second "tight" layout pass is needed;
+        # written to a temporary file and renamed, so a failure leaves no partial image
+        atomic_write_with(
+            path, lambda fh, fmt=fmt: fig.savefig(fh, format=fmt), what=f"{fmt} figure"
+        )
         out.append(path)
     return out
 
@@ -706,10 +716,10 @@ def plot_sweep(ds: Any, var: str, *, ax: Any = None) -> dict[str, Any]:
     ``artist`` and, for a heat map, ``colorbar``).
     """
     if var not in ds.data_vars:
-        raise ValueError(f"{var!r} is not a variable of the sweep ({', '.join(ds.data_vars)})")
+        raise ParameterError(f"{var!r} is not a variable of the sweep ({', '.join(ds.data_vars)})")
     da = ds[var]
     if da.dtype.kind not in "fiub":
-        raise ValueError(f"{var!r} is not numeric (dtype {da.dtype}); choose a result variable")
+        raise ParameterError(f"{var!r} is not numeric (dtype {da.dtype}); choose a result variable")
     fig, axes = _axes(ax, 1, 1, (6.4, 4.8))
     ax = axes[0, 0]
     unit = da.attrs.get("units", "")
@@ -735,6 +745,8 @@ def plot_sweep(ds: Any, var: str, *, ax: Any = None) -> dict[str, Any]:
         ax.set_xlabel(x)
         ax.set_ylabel(y)
     else:
-        raise ValueError(f"{var!r} has {len(dims)} grid axes {dims}: select down to 1 or 2 first")
+        raise ParameterError(
+            f"{var!r} has {len(dims)} grid axes {dims}: select down to 1 or 2 first"
+        )
     ax.set_title(f"sweep: {var}")
     return out

@@ -24,6 +24,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from vibrosync.errors import ParameterError
+
 __all__ = [
     "LockProbe",
     "LockRange",
@@ -170,7 +172,7 @@ def fit_adler(
     d = np.asarray(delta, dtype=float)
     th = np.asarray(theta, dtype=float)
     if d.size < 3:
-        raise ValueError(f"fit_adler needs at least 3 locked points, got {d.size}")
+        raise ParameterError(f"fit_adler needs at least 3 locked points, got {d.size}")
 
     def theta_c_for(c: float, h: float) -> tuple[float, np.ndarray]:
         u = np.clip((d - c) / h, -1.0, 1.0)
@@ -182,7 +184,7 @@ def fit_adler(
         lo, hi = float(min(edges)), float(max(edges))
         c, h = 0.5 * (lo + hi), max(0.5 * (hi - lo), float(np.max(np.abs(d - 0.5 * (lo + hi)))))
         if h <= 0:
-            raise ValueError("fit_adler: the locked range has zero width")
+            raise ParameterError("fit_adler: the locked range has zero width")
         tc, res = theta_c_for(c, h)
     else:
         from scipy.optimize import least_squares
@@ -267,7 +269,7 @@ def bracket_lock_range(
     Raises ValueError when no locked point is found.
     """
     if not (step > 0 and tolerance > 0):
-        raise ValueError(f"step = {step!r} and tolerance = {tolerance!r} must be > 0")
+        raise ParameterError(f"step = {step!r} and tolerance = {tolerance!r} must be > 0")
     points: list[LockProbe] = []
     cache: dict[float, LockProbe] = {}
 
@@ -293,7 +295,7 @@ def bracket_lock_range(
     if not first.locked:
         centre = _seek_lock(ev, first, step, lo_b, hi_b, max_expand)
         if centre is None:
-            raise ValueError(
+            raise ParameterError(
                 f"no locked point found in {max_expand} drift-guided probes from {start:g} "
                 f"(step {step:g})"
             )
@@ -367,7 +369,7 @@ def _motor_parameter(name: str) -> tuple[int, str]:
     full = PARAMETER_ALIASES.get(name, name)
     head, _, attr = full.partition(".")
     if head not in ("motor1", "motor2") or not attr:
-        raise ValueError(
+        raise ParameterError(
             f"parameter = {name!r}: expected f1, f2 or motor1.FIELD / motor2.FIELD "
             "(e.g. motor2.f_supply, motor1.rated_torque)"
         )
@@ -403,15 +405,26 @@ def simulated_lock_range(
     from vibrosync import simulation
 
     if not 0 < window < t_end:
-        raise ValueError(f"window = {window!r} s must be in (0, t_end = {t_end!r} s)")
+        raise ParameterError(f"window = {window!r} s must be in (0, t_end = {t_end!r} s)")
     i, attr = _motor_parameter(parameter)
     pair = list(simulation.resolve_motors(params, motors))
     if not hasattr(pair[i], attr):
-        raise ValueError(f"parameter = {parameter!r}: {type(pair[i]).__name__} has no {attr!r}")
+        raise ParameterError(f"parameter = {parameter!r}: {type(pair[i]).__name__} has no {attr!r}")
     start = float(getattr(pair[i], attr))
+    if step is not None and not (math.isfinite(float(step)) and float(step) > 0):
+        raise ParameterError(f"step = {step!r}: must be finite and > 0 (unit of {parameter})",
+                             field_name="step")
+    if tolerance is not None and not (math.isfinite(float(tolerance)) and float(tolerance) > 0):
+        raise ParameterError(
+            f"tolerance = {tolerance!r}: must be finite and > 0 (unit of {parameter})",
+            field_name="tolerance",
+        )
     step = abs(start) * 2e-4 if step is None else float(step)
     if step == 0:
-        raise ValueError(f"parameter {parameter!r} is 0: give an explicit step")
+        raise ParameterError(
+            f"parameter {parameter!r} is 0, so the default step (2e-4 of it) is 0: give an "
+            "explicit step"
+        )
     tolerance = step / 32 if tolerance is None else float(tolerance)
     opts = dict(simulate_options or {})
 

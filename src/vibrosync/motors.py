@@ -82,7 +82,7 @@ import numba
 import numpy as np
 from scipy import optimize
 
-from vibrosync.params import ParameterError
+from vibrosync.errors import MotorParameterError
 
 __all__ = [
     "KIND_IDEAL",
@@ -150,10 +150,6 @@ _DQ_RS_OVER_RR = 1.0
 _DQ_LM_OVER_LL = 20.0
 
 _RPM = math.pi / 30.0  # (rad/s) per (r/min)
-
-
-class MotorParameterError(ParameterError):
-    """A motor parameter is invalid; the message names field, value and unit."""
 
 
 def _fail(cls: str, name: str, value: Any, rule: str, unit: str) -> None:

@@ -25,6 +25,8 @@ from typing import Any
 
 import numpy as np
 
+from vibrosync.errors import ParameterError
+
 __all__ = [
     "ParameterError",
     "Params",
@@ -32,24 +34,15 @@ __all__ = [
     "preset",
     "preset_names",
     "load_toml",
+    "read_toml",
+    "from_mapping",
     "save_toml",
     "parse_value",
+    "MAX_EXPRESSION",
     "parse_assignment",
     "field_unit",
     "field_doc",
 ]
-
-
-class ParameterError(ValueError):
-    """A parameter value, name or file entry is invalid.
-
-    The message is a single line naming the field, the offending value and the unit
-    expected, e.g. ``M1 = -3.0: must be > 0 (unit: kg)``.
-    """
-
-    def __init__(self, message: str, *, field_name: str | None = None) -> None:
-        super().__init__(message)
-        self.field_name = field_name
 
 
 # Kinds of constraint applied in validation.
@@ -487,18 +480,34 @@ def _eval(node: ast.AST) -> float:
     raise ValueError("unsupported expression")
 
 
+#: Longest expression accepted as a value (characters): enough for any number or formula
+#: like ``2*pi/3 + 1e-3``, short enough that parsing cannot exhaust time, stack or memory.
+MAX_EXPRESSION = 100
+
+
 def parse_value(text: str) -> float:
     """Parse a number written as ``5e4``, ``pi/3``, ``2*pi``, ``-1.5`` (no other names).
 
-    Raises :class:`ValueError` for anything else.
+    At most :data:`MAX_EXPRESSION` characters; the result must be finite.  Raises
+    :class:`ParameterError` (a ``ValueError``) for anything else.
     """
+    if not isinstance(text, str):
+        raise ParameterError(f"cannot read {text!r} as a number: expected text")
+    if len(text) > MAX_EXPRESSION:
+        raise ParameterError(
+            f"cannot read {text[:20]!r}... as a number: {len(text)} characters, at most "
+            f"{MAX_EXPRESSION} allowed"
+        )
     try:
-        value = _eval(ast.parse(text.strip(), mode="eval"))
-    except (SyntaxError, ValueError, ZeroDivisionError, OverflowError, TypeError):
-        raise ValueError(
+        value = float(_eval(ast.parse(text.strip(), mode="eval")))
+    except (SyntaxError, ValueError, ZeroDivisionError, OverflowError, TypeError,
+            RecursionError, MemoryError):
+        raise ParameterError(
             f"cannot read {text!r} as a number (use e.g. 5e4, pi/3, 2*pi)"
         ) from None
-    return float(value)
+    if not math.isfinite(value):
+        raise ParameterError(f"cannot read {text!r} as a number: the result {value} is not finite")
+    return value
 
 
 def parse_assignment(text: str) -> tuple[str, float]:
@@ -561,6 +570,33 @@ def _from_mapping(data: Mapping[str, Any], source: str, base: str = "table1") ->
         raise ParameterError(f"{source}: {exc}", field_name=exc.field_name) from None
 
 
+def read_toml(path: str | Path) -> dict[str, Any]:
+    """The raw table of a parameter file (errors name the file: missing, a folder, not
+    UTF-8, not TOML)."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ParameterError(f"cannot read parameter file {str(path)!r}: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        raise ParameterError(
+            f"cannot read parameter file {str(path)!r}: not UTF-8 text (byte {exc.start}); "
+            "save it as UTF-8"
+        ) from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(f"{path}: not valid TOML: {' '.join(str(exc).split())}") from None
+
+
+def from_mapping(
+    data: Mapping[str, Any], source: str = "mapping", *, base: str = "table1"
+) -> Params:
+    """A parameter set from a table as :func:`load_toml` reads it (``source`` names it in
+    error messages); its ``preset`` key, if any, replaces ``base``."""
+    return _from_mapping(data, source, base)
+
+
 def load_toml(path: str | Path, *, base: str = "table1") -> Params:
     """Read a parameter set from TOML.
 
@@ -569,16 +605,7 @@ def load_toml(path: str | Path, *, base: str = "table1") -> Params:
     ``preset = "fig8"`` names the base set (default ``base``, itself ``table1``).
     Unknown keys and wrong types raise :class:`ParameterError`.
     """
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ParameterError(f"cannot read parameter file {str(path)!r}: {exc.strerror}") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ParameterError(f"{path}: not valid TOML: {exc}") from None
-    return _from_mapping(data, str(path), base)
+    return _from_mapping(read_toml(path), str(path), base)
 
 
 def save_toml(params: Params, path: str | Path) -> None:

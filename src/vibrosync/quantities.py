@@ -36,6 +36,7 @@ from typing import Any
 
 import numpy as np
 
+from vibrosync.conventions import get_convention
 from vibrosync.params import ParameterError, Params
 
 __all__ = [
@@ -206,6 +207,7 @@ class ClosedForm:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "names", _check_names(self.names))
+        get_convention(self.convention)  # an unknown convention fails here, not per point
 
     def __call__(self, params: Params) -> dict[str, np.ndarray]:
         return evaluate(params, self.names, convention=self.convention)
@@ -238,6 +240,7 @@ class ClosedFormPoint:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "names", _check_names(self.names))
+        get_convention(self.convention)  # an unknown convention fails here, not per point
 
     def __call__(self, params: Params) -> dict[str, float]:
         return {

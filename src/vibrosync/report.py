@@ -45,6 +45,8 @@ from typing import Any
 
 import numpy as np
 
+from vibrosync._io import atomic_write_text, check_output_dir
+from vibrosync.errors import OutputError
 from vibrosync.params import preset
 
 __all__ = [
@@ -473,8 +475,10 @@ def reproduce(
     """
     t_start = time.perf_counter()
     out = Path(out_dir)
-    (out / "figures").mkdir(parents=True, exist_ok=True)
-    (out / "runs").mkdir(parents=True, exist_ok=True)
+    # fail in a second, not after the stages, when nothing can be written there
+    check_output_dir(out, what="report folder")
+    check_output_dir(out / "figures", what="figure folder")
+    check_output_dir(out / "runs", what="simulation-run folder")
     _remove_stale(out)
     run = _Run(out, quick)
 
@@ -555,6 +559,8 @@ def _run_stage(run: _Run, name: str, title: str, fn: Callable[[_Run], None], ind
     except _Unavailable as exc:
         status, message = "not available", str(exc)
         run.unavailable[name] = message
+    except OutputError:
+        raise  # nothing more can be written: stop the run, not just this stage
     except Exception as exc:  # noqa: BLE001 - recorded in the report, never hidden
         status = "failed"
         message = f"{type(exc).__name__}: {exc}".splitlines()[0][:300]
@@ -1689,8 +1695,8 @@ def _write_summary(run: _Run, records: Sequence[StageRecord], wall: float) -> Pa
         },
     }
     path = run.out / "summary.json"
-    path.write_text(json.dumps(data, indent=1, ensure_ascii=False, allow_nan=False) + "\n",
-                    encoding="utf-8")
+    atomic_write_text(path, json.dumps(data, indent=1, ensure_ascii=False, allow_nan=False)
+                      + "\n", what="summary file")
     return path
 
 
@@ -1960,7 +1966,7 @@ def _write_markdown(run: _Run, records: Sequence[StageRecord], rows: Sequence[di
         parts += ["Simulation runs: " + ", ".join(f"`{p.relative_to(run.out)}`"
                                                   for p in run.runs), ""]
     path = run.out / "report.md"
-    path.write_text("\n".join(parts), encoding="utf-8")
+    atomic_write_text(path, "\n".join(parts), what="Markdown report")
     return path
 
 
@@ -2060,6 +2066,6 @@ def _write_html(run: _Run, records: Sequence[StageRecord], rows: Sequence[dict[s
         "</body></html>",
     ]
     path = run.out / "report.html"
-    path.write_text("\n".join(parts), encoding="utf-8")
+    atomic_write_text(path, "\n".join(parts), what="HTML report")
     return path
 

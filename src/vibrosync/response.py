@@ -20,6 +20,7 @@ quantity does there.  Every function broadcasts over array-valued Params fields.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from typing import Literal
 
@@ -28,6 +29,7 @@ import xarray as xr
 from scipy.spatial import ConvexHull, QhullError
 
 from vibrosync.conventions import ConventionLike, get_convention
+from vibrosync.errors import ResonanceWarning
 from vibrosync.modal import Chain, Direction, chain, chain_frequencies, natural_frequencies
 from vibrosync.params import ParameterError, Params
 
@@ -39,6 +41,10 @@ __all__ = [
     "steady_state",
     "Amplitudes",
     "amplitudes",
+    "damped_amplitudes",
+    "resonance_distance",
+    "resonance_warnings",
+    "RESONANCE_RTOL",
     "peak_amplitude",
     "poles",
     "amplitude_curve",
@@ -52,6 +58,11 @@ _UNITS = {"x": "m", "y": "m", "psi": "rad"}
 _PEAK_SAMPLES_PER_N = 32
 #: Chunk size (parameter points) of the general-n peak search, bounds its memory use.
 _PEAK_CHUNK = 1 << 15
+#: :func:`amplitudes` warns (:class:`~vibrosync.errors.ResonanceWarning`) when wm lies
+#: within this relative distance of a pole of the undamped response (|wm/pole - 1|).  At
+#: 2 % from a pole the undamped factor 1/D is already about 25 times its value far from
+#: resonance, and the Section 3 damping (about 20 N*s/m) changes Y by tens of percent.
+RESONANCE_RTOL = 0.02
 
 
 # --------------------------------------------------------------------------- mu factors
@@ -124,6 +135,7 @@ def amplification(
     numerators for every p; these are typos (the p-direction values are used here, as the
     printed mu_p12 and the frequency equation Eq. 12-13 imply).
     """
+    get_convention(convention)  # refuse an unknown name even where it would not matter
     ch = chain(params, direction)
     eta = _eta(params, direction, convention)
     n = params.n
@@ -424,6 +436,7 @@ def amplitudes(
     *,
     convention: ConventionLike = "consistent",
     phases: tuple[float, float] = (0.0, 0.0),
+    warn: bool = True,
 ) -> Amplitudes:
     """Y1, Y2, X1, X2 and zeta = Y1/Y2 (Section 4.2, Eq. 15), closed form, vectorized.
 
@@ -445,8 +458,18 @@ def amplitudes(
     refined search (about 10x slower).
 
     The convention only matters for psi, which is not used here; it is accepted for a
-    uniform signature.  Units: m (Y, X), 1 (zeta).
+    uniform signature (and checked).  Units: m (Y, X), 1 (zeta).
+
+    For a scalar set whose wm lies within :data:`RESONANCE_RTOL` of a pole
+    (:func:`resonance_distance`) a :class:`~vibrosync.errors.ResonanceWarning` is issued
+    (``warn=False`` silences it); arrays are not warned about, since maps and curves cross
+    the poles by design (their values there are +inf).  :func:`damped_amplitudes` gives
+    the finite damped values.
     """
+    get_convention(convention)
+    if warn:
+        for message in resonance_warnings(params):
+            warnings.warn(message, ResonanceWarning, stacklevel=2)
     n = params.n
     ay1, by1, ay2, by2 = _coefficients(params, "y", convention)
     same = all(
@@ -476,6 +499,117 @@ def amplitudes(
     )
 
 
+def resonance_distance(params: Params) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Relative distance |wm/pole - 1| of wm to the nearest pole of the x and y response.
+
+    Returns ``(distance, pole, direction)`` broadcast to ``params.shape``: the distance
+    [1], the nearest pole [rad/s] (:func:`poles`: omega_n and omega_n/n, Eq. 10, 14) and
+    its chain ("x" or "y").  psi does not enter Y, X or zeta.
+    """
+    best = None
+    for d in ("y", "x"):
+        pl = poles(params, d)
+        wm = np.asarray(params.wm, dtype=float)[..., None]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rel = np.where(pl > 0, np.abs(wm / np.where(pl > 0, pl, 1.0) - 1.0), np.inf)
+        k = np.argmin(rel, axis=-1)
+        dist = np.take_along_axis(rel, k[..., None], axis=-1)[..., 0]
+        pole = np.take_along_axis(pl, k[..., None], axis=-1)[..., 0]
+        if best is None:
+            best = (dist, pole, np.full(dist.shape, d, dtype=object))
+        else:
+            closer = dist < best[0]
+            best = (np.where(closer, dist, best[0]), np.where(closer, pole, best[1]),
+                    np.where(closer, d, best[2]))
+    assert best is not None
+    return best
+
+
+def resonance_warnings(params: Params, *, rtol: float = RESONANCE_RTOL) -> list[str]:
+    """Messages for a scalar set whose wm lies within ``rtol`` of a pole (else ``[]``)."""
+    if not params.is_scalar:
+        return []
+    dist, pole, direction = (np.asarray(v).item() for v in resonance_distance(params))
+    if not dist <= rtol:
+        return []
+    where = "at" if dist == 0 else f"within {dist:.2%} of"
+    return [
+        f"wm = {float(params.wm):.6g} rad/s is {where} the pole {pole:.6g} rad/s of the "
+        f"undamped {direction} response (Eq. 10; warning distance {rtol:.0%}): the undamped "
+        "amplitudes are huge or infinite there; the damped values (exact FRF with the "
+        "damping fields) are the physical ones"
+    ]
+
+
+def _peak_complex(A: np.ndarray, B: np.ndarray, n: int) -> np.ndarray:
+    """max over tau of |Re(A e^{i tau} + B e^{i n tau})| for complex A, B (broadcast).
+
+    Sampled at 32 n points per period, then refined by Newton steps on the derivative
+    (as :func:`_peak_general`); inf where A or B is not finite.
+    """
+    A, B = np.broadcast_arrays(np.asarray(A, dtype=complex), np.asarray(B, dtype=complex))
+    shape = A.shape
+    af, bf = A.ravel(), B.ravel()
+    bad = ~(np.isfinite(af) & np.isfinite(bf))
+    af, bf = np.where(bad, 0, af), np.where(bad, 0, bf)
+    out = np.empty(af.size)
+    K = _PEAK_SAMPLES_PER_N * max(n, 1)
+    dt = 2.0 * np.pi / K
+    t = np.arange(K) * dt
+    for s in range(0, af.size, _PEAK_CHUNK):
+        a = af[s : s + _PEAK_CHUNK, None]
+        b = bf[s : s + _PEAK_CHUNK, None]
+        vals = np.real(a * np.exp(1j * t) + b * np.exp(1j * n * t))
+        k = np.argmax(np.abs(vals), axis=1)
+        t0 = t[k][:, None]
+        best = np.abs(np.take_along_axis(vals, k[:, None], axis=1))
+        tt = t0.copy()
+        for _ in range(6):
+            e1, en = np.exp(1j * tt), np.exp(1j * n * tt)
+            d1 = np.real(1j * a * e1 + 1j * n * b * en)
+            d2 = np.real(-a * e1 - n * n * b * en)
+            step = np.where(d2 != 0, -d1 / np.where(d2 == 0, 1.0, d2), 0.0)
+            tt = np.clip(tt + step, t0 - dt, t0 + dt)
+        refined = np.abs(np.real(a * np.exp(1j * tt) + b * np.exp(1j * n * tt)))
+        out[s : s + _PEAK_CHUNK] = np.maximum(best, refined)[:, 0]
+    return np.where(bad, np.inf, out).reshape(shape)
+
+
+def damped_amplitudes(
+    params: Params, *, phases: tuple[float, float] = (0.0, 0.0)
+) -> Amplitudes:
+    """Y1, Y2, X1, X2, zeta of the damped linear steady state (exact FRF, :func:`frf`) [m].
+
+    The same forcing as Eq. 10 (EB1: mo1 r wm^2 at wm, EB2: mo2 r (n wm)^2 at n wm, on the
+    IB, cos in y and sin in x, phases (D1, D2) of Eq. 8) applied to the chains with their
+    damping fields (fx1, fx2, fy1, fy2): ``y_j = Re(H_j(wm) F1 e^{i phi1} + H_j(n wm) F2
+    e^{i phi2})``.  Without damping this equals :func:`amplitudes` (Eq. 10: mu_j1 =
+    H_j m2 w^2); at a pole of the undamped response it stays finite, and for light damping
+    the resonant term scales like 1/c (|det| of the chain is proportional to c there).
+    """
+    n = params.n
+    wm = np.asarray(params.wm, dtype=float)
+    F1 = np.asarray(params.mo1 * params.r, dtype=float) * wm**2
+    F2 = np.asarray(params.mo2 * params.r, dtype=float) * (n * wm) ** 2
+    d1, d2 = (float(v) for v in phases)
+    e1, e2 = np.exp(1j * d1), np.exp(1j * d2)
+    peaks: dict[str, np.ndarray] = {}
+    for direction, turn in (("y", 1.0), ("x", -1j)):  # sin(phi) = Re(-i e^{i phi})
+        h1 = frf(params, direction, wm)  # type: ignore[arg-type]
+        hn = frf(params, direction, n * wm)  # type: ignore[arg-type]
+        with np.errstate(invalid="ignore"):
+            for j, (H1, Hn) in ((1, (h1.H1, hn.H1)), (2, (h1.H2, hn.H2))):
+                peaks[f"{direction.upper()}{j}"] = _peak_complex(
+                    turn * H1 * F1 * e1, turn * Hn * F2 * e2, n
+                )
+    shape = params.shape
+    b = lambda a: np.broadcast_to(a, shape).copy()  # noqa: E731
+    return Amplitudes(
+        Y1=b(peaks["Y1"]), Y2=b(peaks["Y2"]), X1=b(peaks["X1"]), X2=b(peaks["X2"]),
+        zeta=b(_safe_ratio(peaks["Y1"], peaks["Y2"])), omega=b(wm),
+    )
+
+
 def poles(
     params: Params, direction: Direction = "y", *, convention: ConventionLike = "consistent"
 ) -> np.ndarray:
@@ -490,7 +624,7 @@ def poles(
     kpsi1 scaled to keep n_psi1), not the physical psi natural frequencies of
     :func:`vibrosync.modal.natural_frequencies`; that chain is used here.
     """
-    if direction == "psi" and get_convention(convention).psi_ratio == "M":
+    if get_convention(convention).psi_ratio == "M" and direction == "psi":
         ch = chain(params, "psi")
         m1 = np.asarray(params.etaM, dtype=float) * ch.m2
         wn = chain_frequencies(m1, ch.m2, ch.k1 * m1 / ch.m1, ch.k2)

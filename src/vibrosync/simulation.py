@@ -56,6 +56,7 @@ import numpy as np
 import xarray as xr
 
 from vibrosync import motors as _motors
+from vibrosync._io import atomic_write_bytes
 from vibrosync.dynamics import (
     COORDINATES,
     KIND_FREE,
@@ -66,7 +67,8 @@ from vibrosync.dynamics import (
     numpy_model,
     pack_params,
 )
-from vibrosync.params import ParameterError, Params
+from vibrosync.errors import ParameterError, SimulationError
+from vibrosync.params import Params
 
 __all__ = [
     "Kick",
@@ -110,10 +112,6 @@ STALL_ARM, STALL_BELOW = 0.10, 0.02
 MAX_STEPS = 50_000_000
 
 _STATUS = {0: "ok", 1: "nonfinite", 2: "diverged", 3: "diverged", 4: "stalled", 5: "diverged"}
-
-
-class SimulationError(RuntimeError):
-    """A simulation did not finish: status, message and the time of failure."""
 
 
 # ======================================================================================
@@ -496,7 +494,7 @@ class SimulationResult:
     def trajectory(self, body: int, t0: float, t1: float) -> xr.Dataset:
         """Centroid path (x, y) of body 1 (VB) or 2 (IB) over [t0, t1] (Fig. 8d-e, 9d-e)."""
         if body not in (1, 2):
-            raise ValueError(f"body = {body!r}: expected 1 (VB) or 2 (IB)")
+            raise ParameterError(f"body = {body!r}: expected 1 (VB) or 2 (IB)")
         w = self._window(t0, t1)
         return xr.Dataset({"x": w[f"x{body}"], "y": w[f"y{body}"]})
 
@@ -571,7 +569,12 @@ class SimulationResult:
             "options": json.dumps(self.options),
             "source": "vibrosync.simulation.simulate (Hou et al., Machines 2025, 13, 534, Sec. 7)",
         }
-        ds.to_netcdf(path, engine="h5netcdf")
+        # Serialized in memory first, then written atomically: HDF5 writing straight to a
+        # file that hits a full disk fails in its close and leaves the library in a state
+        # that crashes the interpreter (SIGSEGV) at exit; an in-memory image cannot fail
+        # that way, and the plain write of its bytes fails as an ordinary OSError.
+        image = bytes(ds.to_netcdf(engine="h5netcdf"))
+        atomic_write_bytes(path, image, what="NetCDF file")
 
     @classmethod
     def from_netcdf(cls, path: str | Path) -> SimulationResult:
@@ -688,6 +691,82 @@ def _initial_state(
     return y
 
 
+#: Tolerances accepted by :func:`simulate`.  rtol below 1e-14 is under the float64
+#: rounding of a step; above 1e-2 the error control no longer resolves the response (a
+#: "stall" or "divergence" then is an artefact of the tolerance, not of the machine).
+RTOL_RANGE = (1e-14, 1e-2)
+#: atol applies to every state in SI units: the body displacements are about 1e-3 m, so an
+#: atol above 1e-4 leaves them unresolved; below 1e-16 it is under their rounding.
+ATOL_RANGE = (1e-16, 1e-4)
+#: |h lambda| at which DOP853 loses stability on the imaginary axis (5.96) and on the
+#: negative real axis (6.39): an explicit run needs at least t_end |lambda|max / 6 steps.
+DOP853_STABILITY = 6.0
+#: Bytes of memory used per sample and state component (the sample array, the Dataset
+#: built from it and one copy when it is written), to refuse runs that cannot fit.
+_BYTES_PER_SAMPLE_STATE = 3 * 8
+
+
+def _fastest_mode(params: Params) -> tuple[float, str]:
+    """Largest |eigenvalue| (1/s) of the damped linear chains x, y, psi, and its chain.
+
+    The explicit integrator's step is bounded by DOP853_STABILITY / |lambda|max whatever
+    the tolerance, so this bounds the number of steps from below before a run starts.
+    """
+    from vibrosync.modal import chain
+
+    best, where = 0.0, "y"
+    for d in ("x", "y", "psi"):
+        ch = chain(params, d)
+        m = np.diag([float(ch.m1), float(ch.m2)])
+        k1, k2, c1, c2 = (float(v) for v in (ch.k1, ch.k2, ch.c1, ch.c2))
+        K = np.array([[k1, -k1], [-k1, k1 + k2]])
+        C = np.array([[c1, -c1], [-c1, c1 + c2]])
+        minv = np.linalg.inv(m)
+        system = np.block([[np.zeros((2, 2)), np.eye(2)], [-minv @ K, -minv @ C]])
+        lam = float(np.max(np.abs(np.linalg.eigvals(system))))
+        if lam > best:
+            best, where = lam, d
+    return best, where
+
+
+def _check_budget(params: Params, t_end: float, rtol: float, atol: float) -> None:
+    """Refuse tolerances outside the ranges above and runs that must exhaust the step
+    budget (e.g. a body of 1e-9 kg on a 1e6 N/m spring), before any work is done."""
+    for name, value, (lo, hi) in (("rtol", rtol, RTOL_RANGE), ("atol", atol, ATOL_RANGE)):
+        if not lo <= value <= hi:
+            raise ParameterError(
+                f"{name} = {value!r}: must be in [{lo:g}, {hi:g}] (unit: 1)", field_name=name
+            )
+    lam, where = _fastest_mode(params)
+    steps = t_end * lam / DOP853_STABILITY
+    if steps > MAX_STEPS:
+        names = {"x": ("M1", "kx1", "fx1"), "y": ("M1", "ky1", "fy1"),
+                 "psi": ("J1", "kpsi1", "fpsi1")}[where]
+        values = ", ".join(f"{k} = {getattr(params, k):g}" for k in names)
+        raise ParameterError(
+            f"the fastest mode of the {where} chain ({lam:.3g} 1/s at {values}) "
+            f"needs at least {steps:.3g} integration steps for t_end = {t_end:g} s, more than "
+            f"the step budget {MAX_STEPS:.3g}: check the values and their units (kg, N/m)",
+            field_name=where,
+        )
+
+
+def _check_memory(t_end: float, sample_dt: float, n_columns: int) -> None:
+    """Refuse a sampling grid that does not fit in the available memory (before allocating)."""
+    from vibrosync._io import available_memory
+
+    samples = t_end / sample_dt + 2
+    need = samples * n_columns * _BYTES_PER_SAMPLE_STATE
+    have = available_memory()
+    if have is not None and need > have:
+        raise ParameterError(
+            f"t_end / sample_dt = {t_end:g} s / {sample_dt:g} s = {samples:.3g} samples need "
+            f"about {need / 1e9:.3g} GB, more than the {have / 1e9:.3g} GB available: shorten "
+            "t_end or raise sample_dt (unit: s)",
+            field_name="t_end",
+        )
+
+
 def simulate(
     params: Params,
     *,
@@ -757,6 +836,7 @@ def simulate(
     max_step = _positive("max_step", max_step, "s") if math.isfinite(max_step) else math.inf
     if backend not in ("compiled", "scipy"):
         raise ParameterError(f"backend = {backend!r}: expected 'compiled' or 'scipy'")
+    _check_budget(params, t_end, rtol, atol)
     events = tuple(events)
     for ev in events:
         if not isinstance(ev, Kick):
@@ -766,6 +846,7 @@ def simulate(
     pair = resolve_motors(params, motors)
     n_states = [int(m.n_states) for m in pair]
     n = N_MECH + sum(n_states)
+    _check_memory(t_end, sample_dt, n + 2)
     y0 = _initial_state(params, pair, initial_state, n, mount)
     P = pack_params(params, exact_rotation=exact_rotation, mount=mount)
 

@@ -29,6 +29,8 @@ import math
 import multiprocessing
 import os
 import re
+import signal
+import threading
 import time
 import uuid
 import warnings
@@ -39,7 +41,15 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from vibrosync.params import ParameterError, Params, field_names, parse_value
+from vibrosync._io import output_error
+from vibrosync.errors import (
+    OutputError,
+    ParameterError,
+    SchedulerError,
+    StoreMismatchError,
+    SweepError,
+)
+from vibrosync.params import Params, field_names, parse_value
 
 __all__ = [
     "Grid",
@@ -75,15 +85,11 @@ TASKS_PER_WORKER = 8
 MAX_AUTO_CHUNK = 256
 #: Longest error message kept per point (characters).
 MAX_MESSAGE = 2000
-
-
-class SweepError(RuntimeError):
-    """The sweep could not continue (e.g. a worker process died); the store keeps what
-    completed and running the same sweep again resumes."""
-
-
-class StoreMismatchError(ValueError):
-    """The store holds a different sweep (grid, base parameters or quantity)."""
+#: Seconds to wait for a Dask scheduler to answer before giving up (distributed's own
+#: default is 30 s; an address that answers at all answers within a second).
+SCHEDULER_TIMEOUT = 5.0
+#: Seconds between a local worker's checks that its client process is still alive.
+PARENT_POLL_S = 0.5
 
 
 class ProgressCallback(Protocol):
@@ -579,20 +585,33 @@ class _ZarrSink:
             else ""
         )
         existing = _read_spec(self.path)
-        if existing is None:
-            self._create(spec, n_chunks)
-            self._lock()
-        else:
-            _check_spec(self.path, existing, spec)
-            self._lock()
-            self.block = tuple(existing["block"])
-            self.group = zarr.open_group(str(self.path), mode="r+")
-            # Temporary files of writes cut short by a kill; the files they were to replace
-            # are intact (writes go to a temporary name, then rename).
-            for tmp in self.path.rglob("*.partial"):
-                tmp.unlink(missing_ok=True)
-        self.done_arr = self.group[DONE_ARRAY]
-        self.arrays = {k: self.group[k] for k in self.group.array_keys()}
+        try:
+            if existing is None:
+                self._create(spec, n_chunks)
+                self._lock()
+            else:
+                _check_spec(self.path, existing, spec)
+                self._lock()
+                self.block = tuple(existing["block"])
+                self.group = zarr.open_group(str(self.path), mode="r+")
+                # Temporary files of writes cut short by a kill; the files they were to
+                # replace are intact (writes go to a temporary name, then rename).
+                for tmp in self.path.rglob("*.partial"):
+                    tmp.unlink(missing_ok=True)
+            self.done_arr = self.group[DONE_ARRAY]
+            self.arrays = {k: self.group[k] for k in self.group.array_keys()}
+        except OSError as exc:
+            self.close()
+            raise self._output_error(exc) from None
+
+    def _output_error(self, exc: OSError) -> OSError:
+        """A one-line error for a store that cannot be written (full disk, read-only...)."""
+        if isinstance(exc, OutputError):
+            return exc
+        err = output_error("sweep store", self.path, exc)
+        return OutputError(
+            f"{err}; completed chunks are kept: fix that and run the same sweep again to resume"
+        )
 
     def _lock(self) -> None:
         """One writer per store: an advisory lock held until the sweep ends (the kernel
@@ -670,6 +689,12 @@ class _ZarrSink:
         return done
 
     def write(self, chunk: int, block: tuple[slice, ...], result: _ChunkResult) -> None:
+        try:
+            self._write(chunk, block, result)
+        except OSError as exc:
+            raise self._output_error(exc) from None
+
+    def _write(self, chunk: int, block: tuple[slice, ...], result: _ChunkResult) -> None:
         # Data first, the completion flag last: a flag implies complete data.
         bshape = tuple(s.stop - s.start for s in block)
         for name, col in result.values.items():
@@ -746,6 +771,28 @@ def _check_spec(path: Path, old: dict[str, Any], new: dict[str, Any]) -> None:
 _POOLS: dict[int, cf.ProcessPoolExecutor] = {}
 
 
+def _watch_parent(parent_pid: int) -> None:
+    while True:
+        time.sleep(PARENT_POLL_S)
+        if os.getppid() != parent_pid:
+            # the client is gone (SIGKILL, crash): nobody will collect our results
+            os._exit(0)
+
+
+def _worker_init(parent_pid: int) -> None:
+    """Start-up of each local worker process.
+
+    SIGINT is ignored: Ctrl-C in a terminal reaches the whole process group, and the
+    client stops its workers itself (terminate), so no worker prints a traceback.  A
+    daemon thread ends the worker when its client dies without shutting the pool down
+    (SIGKILL): the worker is then re-parented and its parent pid changes.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threading.Thread(
+        target=_watch_parent, args=(parent_pid,), daemon=True, name="vibrosync-watch-client"
+    ).start()
+
+
 def _local_pool(n: int) -> cf.ProcessPoolExecutor:
     """A cached process pool of ``n`` workers started with ``spawn``.
 
@@ -757,7 +804,10 @@ def _local_pool(n: int) -> cf.ProcessPoolExecutor:
     pool = _POOLS.get(n)
     if pool is None:
         pool = cf.ProcessPoolExecutor(
-            max_workers=n, mp_context=multiprocessing.get_context("spawn")
+            max_workers=n,
+            mp_context=multiprocessing.get_context("spawn"),
+            initializer=_worker_init,
+            initargs=(os.getpid(),),
         )
         _POOLS[n] = pool
     return pool
@@ -892,7 +942,15 @@ def _backend(executor: Any) -> _Backend:
         if "://" in executor or re.match(r"^[\w.\-]+:\d+$", executor):
             from distributed import Client
 
-            return _DaskBackend(Client(executor), own=True)
+            try:
+                client = Client(executor, timeout=SCHEDULER_TIMEOUT)
+            except (OSError, TimeoutError) as exc:
+                reason = " ".join(str(exc).split()) or type(exc).__name__
+                raise SchedulerError(
+                    f"cannot reach the Dask scheduler at {executor!r} ({reason}); check the "
+                    "address and that `dask scheduler` runs there"
+                ) from None
+            return _DaskBackend(client, own=True)
         raise ParameterError(
             f"executor = {executor!r}: expected 'serial', a scheduler address "
             "'tcp://HOST:PORT', a number of workers, a dask Client or an Executor"

@@ -44,11 +44,13 @@ the full model (:mod:`vibrosync.averaging`: ``averaged_phase_dynamics``,
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from vibrosync.conventions import ConventionLike, get_convention
+from vibrosync.errors import ResonanceWarning, SingularWarning
 from vibrosync.modal import chain
 from vibrosync.params import ParameterError, Params
 from vibrosync.response import _factors, _ratio, amplification, frf
@@ -194,6 +196,9 @@ def sync_coefficients(
     with np.errstate(invalid="ignore"):
         capture = Jo2 * wm**2 * eps * np.abs(H1)
     shape = np.broadcast_shapes(A.shape, H1.shape, chi.shape, capture.shape)
+    if params.is_scalar:
+        for category, message in _singular_reasons(params, mu_x21, mu_psi21, H1):
+            warnings.warn(message, category, stacklevel=2)
 
     def b(a: np.ndarray) -> np.ndarray:
         return np.broadcast_to(a, shape).copy()
@@ -210,6 +215,32 @@ def sync_coefficients(
         mu_x21=b(mu_x21),
         mu_psi21=b(mu_psi21),
     )
+
+
+def _singular_reasons(
+    params: Params, mu_x21: np.ndarray, mu_psi21: np.ndarray, H1: np.ndarray
+) -> list[tuple[type[Warning], str]]:
+    """Why a scalar set has no stable phase difference (theta_stable NaN), if it has none."""
+    h1 = float(np.asarray(H1))
+    if np.isfinite(h1) and h1 != 0:
+        return []
+    if not (np.isfinite(float(np.asarray(mu_x21))) and np.isfinite(float(np.asarray(mu_psi21)))):
+        return [(ResonanceWarning,
+                 f"wm = {float(params.wm):.6g} rad/s is at a pole of the undamped x or psi "
+                 "response (Eq. 10): mu_x21 or mu_psi21 is infinite, so A, B, H1 and the "
+                 "phase differences are not defined (theta_stable = nan); move wm off the "
+                 "natural frequencies")]
+    if float(params.rl) == 0:
+        why = ("rl = 0: the shafts sit at the IB centroid, so the psi coupling vanishes "
+               "(mu_psi21 rl^2 = 0, H1 = 0, Eq. 22, 26)")
+    elif float(np.asarray(mu_psi21)) == 0:
+        why = "mu_psi21 = 0 at this wm: the IB does not rotate, so H1 = 0 (Eq. 26)"
+    else:
+        why = (f"H1 = {h1!r} (Eq. 26: eps^2 mu_psi21 rl^2 sqrt(A^2 + B^2) vanishes or "
+               "underflows)")
+    return [(SingularWarning,
+             f"{why}; Eq. 27 then selects no stable phase difference (theta_stable = nan, "
+             "capture torque 0)")]
 
 
 def synchronous_phase(
