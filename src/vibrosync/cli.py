@@ -844,14 +844,21 @@ def reproduce_cmd(
 def _stage_progress() -> Iterator[Any]:
     """``report.reproduce`` progress on stderr: "stage i of N", elapsed time, an estimate
     of the time left (the mean stage time so far times the stages left: stages differ a
-    lot, so it is rough and says so)."""
+    lot, so it is rough and says so).
+
+    Shown, like the progress bars, when stderr is a terminal or ``VIBROSYNC_PROGRESS=1``,
+    so that a script reading stderr sees only errors and warnings.
+    """
     from rich.console import Console
 
-    console = Console(stderr=True, highlight=False)
+    console = Console(stderr=True, highlight=False, soft_wrap=True)
+    shown = console.is_terminal or bool(os.environ.get("VIBROSYNC_PROGRESS"))
     t0 = time.perf_counter()
     done = {"n": 0}
 
     def progress(stage: str, status: str = "start", **info: Any) -> None:
+        if not shown:
+            return
         elapsed = time.perf_counter() - t0
         if status == "start":
             i, total = int(info.get("index", done["n"])) + 1, info.get("total", "?")

@@ -521,8 +521,9 @@ def parse_assignment(text: str) -> tuple[str, float]:
     try:
         value = parse_value(raw)
     except ValueError as exc:
+        shown = raw.strip() if len(raw.strip()) <= 40 else raw.strip()[:40] + "..."
         raise ParameterError(
-            f"{name} = {raw.strip()!r}: {exc} (unit: {field_unit(name)})", field_name=name
+            f"{name} = {shown!r}: {exc} (unit: {field_unit(name)})", field_name=name
         ) from None
     return name, value
 
