@@ -515,15 +515,7 @@ def simulate_cmd(
 ) -> None:
     """Simulate the full machine with induction motors (Section 7)."""
     params = _scalar_params(preset_name, config, sets)
-    from vibrosync import simulation
-
     _check_t_end(t_end)
-    for option, value, (lo, hi) in (
-        ("--rtol", rtol, simulation.RTOL_RANGE),
-        ("--atol", atol, simulation.ATOL_RANGE),
-    ):
-        if not lo <= value <= hi:
-            raise CliError(f"{option} = {value!r}: must be in [{lo:g}, {hi:g}] (unit: 1)")
     if kick is not None:
         kicks = [parse_kick(k) for k in kick]
         for (t, _), text in zip(kicks, kick, strict=True):
@@ -534,9 +526,17 @@ def simulate_cmd(
                 )
     else:  # the paper's perturbation, when the run reaches it
         kicks = [(20.0, math.pi / 2)] if t_end > 20.0 else []
-    events = tuple(simulation.Kick(t=t, rotor=2, dphi=d) for t, d in kicks)
     if out is not None:  # before the run, not after it
         check_output_file(out, what="--out NetCDF file")
+    from vibrosync import simulation
+
+    for option, value, (lo, hi) in (
+        ("--rtol", rtol, simulation.RTOL_RANGE),
+        ("--atol", atol, simulation.ATOL_RANGE),
+    ):
+        if not lo <= value <= hi:
+            raise CliError(f"{option} = {value!r}: must be in [{lo:g}, {hi:g}] (unit: 1)")
+    events = tuple(simulation.Kick(t=t, rotor=2, dphi=d) for t, d in kicks)
     _on_interrupt("the simulation was stopped; nothing was written")
     motors = simulation.default_motors(params, kind=motor.value)
     kwargs: dict[str, Any] = dict(
@@ -888,12 +888,30 @@ def _duration(seconds: float) -> str:
 
 
 def main() -> None:
-    """Console-script entry point."""
+    """Console-script entry point.
+
+    Usage errors found by the option parser (an unknown option or command, a value of the
+    wrong type) are printed as one line too, with exit code 2, like the errors the
+    commands find themselves.
+    """
     try:
-        app()
+        code = app(standalone_mode=False)
+    except typer.Abort:
+        typer.echo("error: aborted (no input)", err=True)
+        sys.exit(1)
+    except typer.TyperException as exc:  # the parser's usage errors (click exceptions)
+        if type(exc).__name__ == "NoArgsIsHelpError":  # no arguments: the help, as is
+            typer.echo(exc.format_message(), err=True)  # type: ignore[attr-defined]
+            sys.exit(int(getattr(exc, "exit_code", 2)))
+        message = " ".join(str(exc.format_message()).split())  # type: ignore[attr-defined]
+        ctx = getattr(exc, "ctx", None)
+        hint = f" (see `{ctx.command_path} --help`)" if ctx is not None else ""
+        typer.echo(f"error: {message}{hint}", err=True)
+        sys.exit(int(getattr(exc, "exit_code", 2)))
     except KeyboardInterrupt:
-        typer.echo("interrupted", err=True)
-        sys.exit(130)
+        typer.echo("interrupted: nothing was written", err=True)
+        sys.exit(EXIT_INTERRUPTED)
+    sys.exit(code if isinstance(code, int) else 0)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -746,7 +746,7 @@ def _check_budget(params: Params, t_end: float, rtol: float, atol: float) -> Non
         raise ParameterError(
             f"the fastest mode of the {where} chain ({lam:.3g} 1/s at {values}) "
             f"needs at least {steps:.3g} integration steps for t_end = {t_end:g} s, more than "
-            f"the step budget {MAX_STEPS:.3g}: check the values and their units (kg, N/m)",
+            f"the step budget {MAX_STEPS:.3g}: shorten t_end or check the values and their units",
             field_name=where,
         )
 
