@@ -20,6 +20,7 @@ from vibrosync.response import (
     amplification,
     amplitude_curve,
     amplitudes,
+    damped_amplitudes,
     frf,
     peak_amplitude,
     poles,
@@ -391,3 +392,78 @@ def test_fig8_psi_chain_runs_close_to_resonance() -> None:
     h = frf(p, "psi", p.wm).H2 * p.J2 * p.wm**2
     assert abs(abs(h) - abs(mu)) > 0.1 * abs(mu)
     assert abs(np.angle(h / mu)) > np.radians(20)
+
+
+# --------------------------------------------------------------------------- damped, poles
+
+
+def test_damped_amplitudes_without_damping_equal_eq10() -> None:
+    # Eq. 10 is the undamped limit of the exact FRF (mu_j1 = H_j m2 w^2): with every
+    # damping field 0 the damped peaks are the closed-form ones, at zero and nonzero phases.
+    p = preset("table1", fx1=0.0, fx2=0.0, fy1=0.0, fy2=0.0)
+    for phases in ((0.0, 0.0), (0.3, -1.1)):
+        a = amplitudes(p, phases=phases)
+        d = damped_amplitudes(p, phases=phases)
+        for name in ("Y1", "Y2", "X1", "X2", "zeta"):
+            assert getattr(d, name) == pytest.approx(getattr(a, name), rel=1e-10), name
+
+
+def test_damping_fields_change_the_damped_response() -> None:
+    # Section 3 damping (about 20 N*s/m) at the operating point: Y1 moves by ~1e-5 relative;
+    # ten times more damping moves it visibly, the undamped Eq. 10 value not at all.
+    p = preset("table1")
+    heavy = p.replace(fy1=2000.0, fy2=2000.0)
+    assert amplitudes(heavy).Y1 == amplitudes(p).Y1
+    assert abs(damped_amplitudes(heavy).Y1 / damped_amplitudes(p).Y1 - 1) > 1e-3
+
+
+@pytest.mark.parametrize("k", [0, 1, 2, 3])
+def test_pole_gives_finite_damped_amplitude_scaling_like_one_over_c(k: int) -> None:
+    # At a pole of the undamped response (Eq. 10; poles 5.9, 17.7, 61.9, 185.8 rad/s for
+    # the y chain, Section 6.1) the exact damped FRF (K - w^2 M + i w C) H = F stays finite:
+    # with the resonant mode's modal damping c, |H| ~ 1/(w c_modal), so halving every
+    # damping field doubles the resonant amplitude (light damping).
+    base = preset("table1")
+    wm = float(poles(base, "y")[k])
+    p = base.replace(wm=wm)
+    with pytest.warns(ResonanceWarning, match="is at the pole"):
+        undamped = amplitudes(p)
+    assert undamped.Y1 > 1e9  # at least 1e12 times the operating-point amplitude
+    c = {f"f{d}{j}": 20.0 for d in "xy" for j in (1, 2)}
+    half = {k_: v / 2 for k_, v in c.items()}
+    y_c = float(damped_amplitudes(p.replace(**c)).Y1)
+    y_half = float(damped_amplitudes(p.replace(**half)).Y1)
+    assert np.isfinite(y_c) and 1e-4 < y_c < 10.0
+    assert y_half / y_c == pytest.approx(2.0, rel=0.01)
+
+
+def test_resonance_warning_distance_is_documented_and_relative() -> None:
+    from vibrosync.response import RESONANCE_RTOL
+
+    pole = float(poles(preset("table1"), "y")[1])  # omega_n1 = 17.703 rad/s (Eq. 14)
+    inside = preset("table1", wm=pole * (1 + 0.9 * RESONANCE_RTOL))
+    outside = preset("table1", wm=pole * (1 + 1.1 * RESONANCE_RTOL))
+    with pytest.warns(ResonanceWarning, match="within 1.80% of the pole 17.703"):
+        amplitudes(inside)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        amplitudes(outside)
+        amplitudes(inside, warn=False)
+        # maps and curves cross the poles by design: no warning for arrays
+        amplitude_curve(preset("table1"), np.array([pole, 30.0]))
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda p: amplitudes(p, convention="nope"),
+        lambda p: amplification(p, "y", convention="nope"),
+        lambda p: poles(p, "y", convention="nope"),
+        lambda p: steady_state(p, convention="nope", num=5),
+        lambda p: amplitude_curve(p, 30.0, convention="nope"),
+        lambda p: trajectory(p, 1, convention="nope", num=5),
+    ],
+)
+def test_every_convention_entry_point_refuses_unknown_names(call) -> None:
+    with pytest.raises(ParameterError, match="convention = 'nope': expected 'paper' or"):
+        call(preset("table1"))

@@ -532,7 +532,12 @@ def resonance_warnings(params: Params, *, rtol: float = RESONANCE_RTOL) -> list[
     dist, pole, direction = (np.asarray(v).item() for v in resonance_distance(params))
     if not dist <= rtol:
         return []
-    where = "at" if dist == 0 else f"within {dist:.2%} of"
+    if dist < 1e-12:  # rounding of wm: on the pole
+        where = "at"
+    elif dist < 1e-4:
+        where = f"within {dist:.1e} (relative) of"
+    else:
+        where = f"within {dist:.2%} of"
     return [
         f"wm = {float(params.wm):.6g} rad/s is {where} the pole {pole:.6g} rad/s of the "
         f"undamped {direction} response (Eq. 10; warning distance {rtol:.0%}): the undamped "
@@ -644,10 +649,12 @@ def amplitude_curve(
     """Amplitude-frequency curve: Y1, Y2 (and X1, X2, zeta) versus wm (Fig. 3) [m].
 
     ``omega`` replaces ``params.wm`` (it must be > 0 and broadcast with the other
-    fields).  At the poles (:func:`poles`) Y1, Y2 are +inf.
+    fields).  At the poles (:func:`poles`) Y1, Y2 are +inf; a curve crosses them by
+    design, so no :class:`~vibrosync.errors.ResonanceWarning` is issued here.
     """
     return amplitudes(
-        params.replace(wm=np.asarray(omega, dtype=float)), convention=convention, phases=phases
+        params.replace(wm=np.asarray(omega, dtype=float)), convention=convention,
+        phases=phases, warn=False,
     )
 
 
