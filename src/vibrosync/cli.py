@@ -18,6 +18,7 @@ import functools
 import json
 import math
 import os
+import signal
 import sys
 import time
 import warnings
@@ -97,6 +98,30 @@ def _on_interrupt(text: str) -> None:
     _INTERRUPT_HINT["text"] = text
 
 
+def _exit_now(signum: int, frame: Any) -> None:
+    os._exit(EXIT_INTERRUPTED)
+
+
+def _exit_after_interrupt() -> None:
+    """Exit with 130 after a handled Ctrl-C: run the exit handlers (local pools are shut
+    down there), flush, and leave without the interpreter's own finalization.
+
+    CPython remembers a KeyboardInterrupt that interrupted code it ran through its
+    ``PyRun`` API (as some extension modules do while being imported) even when the
+    exception is caught later, and then ends the process by SIGINT (exit -2) after our
+    message; ``os._exit`` keeps the promised exit code.
+    """
+    import atexit
+
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    os._exit(EXIT_INTERRUPTED)
+
+
 def _cli_errors(func: F) -> F:
     """Turn the package's errors (:class:`~vibrosync.errors.VibrosyncError`) into one line
     on stderr and their exit code, Ctrl-C into exit code 130; anything else is a bug and
@@ -106,6 +131,7 @@ def _cli_errors(func: F) -> F:
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         debug = bool(os.environ.get("VIBROSYNC_DEBUG"))
         _INTERRUPT_HINT["text"] = "nothing was written"
+        _INTERRUPT_HINT.pop("seen", None)
         try:
             return func(*args, **kwargs)
         except VibrosyncError as exc:
@@ -116,6 +142,10 @@ def _cli_errors(func: F) -> F:
         except KeyboardInterrupt:
             if debug:
                 raise
+            # The cleanup from here on (pools, stores, exit) is short: a second Ctrl-C
+            # ends the process at once instead of interrupting it halfway.
+            signal.signal(signal.SIGINT, _exit_now)
+            _INTERRUPT_HINT["seen"] = "yes"
             typer.echo(f"interrupted: {_INTERRUPT_HINT['text']}", err=True)
             raise typer.Exit(code=EXIT_INTERRUPTED) from None
 
@@ -911,6 +941,8 @@ def main() -> None:
     except KeyboardInterrupt:
         typer.echo("interrupted: nothing was written", err=True)
         sys.exit(EXIT_INTERRUPTED)
+    if _INTERRUPT_HINT.get("seen"):
+        _exit_after_interrupt()
     sys.exit(code if isinstance(code, int) else 0)
 
 

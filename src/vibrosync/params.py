@@ -613,4 +613,6 @@ def save_toml(params: Params, path: str | Path) -> None:
     """Write every field of ``params`` to a TOML file that :func:`load_toml` reads back."""
     import tomli_w
 
-    Path(path).write_text(tomli_w.dumps(params.to_dict()), encoding="utf-8")
+    from vibrosync._io import atomic_write_text
+
+    atomic_write_text(path, tomli_w.dumps(params.to_dict()), what="parameter file")
