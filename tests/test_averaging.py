@@ -53,11 +53,19 @@ def _small_eps(name: str, s: float):
     return p, motors
 
 
+def _no_motor_rotor(motors):
+    """The motors with rotor_inertia = 0: the rotor inertia is the params' jo alone (the
+    model these comparisons were measured on; the default motors add a catalogue rotor)."""
+    import dataclasses
+
+    return tuple(dataclasses.replace(m, rotor_inertia=0.0) for m in motors)
+
+
 def _realistic(name: str):
     from vibrosync.simulation import default_motors
 
     p = preset(name, jo1=0.02, jo2=0.02)
-    return p, default_motors(p, "kloss")
+    return p, _no_motor_rotor(default_motors(p, "kloss"))
 
 
 THETAS = np.linspace(0.0, TWO_PI, 12, endpoint=False)
@@ -289,7 +297,7 @@ def test_table2_motors_fig8_locked_state_is_stable_and_held_by_the_simulator():
     from vibrosync.simulation import default_motors, simulate
 
     p = preset("fig8")
-    m = default_motors(p, "kloss")
+    m = _no_motor_rotor(default_motors(p, "kloss"))
     res = av.averaged_phase_dynamics(p, motors=m, thetas=np.linspace(0.0, TWO_PI, 24,
                                                                      endpoint=False))
     # every frozen mean phase converges (with theta(0) as the parameter the family folds

@@ -141,14 +141,27 @@ def test_simulate_json_summary(tmp_path):
     assert data["n_rhs"] > data["n_steps"] > 0
 
 
-def test_simulate_stall_is_flagged_with_its_time():
-    # fig8 with the pi/2 kick already at 2 s: motor 1 (light rotor, Jo1 = 0.0075 kg m^2)
-    # falls out of its torque curve; the run is flagged, not passed on as numbers.
+def test_simulate_transient_dip_is_not_a_stall():
+    # Regression (issue: false stalls): fig8 with the pi/2 kick already at 2 s.  Rotor 1's
+    # speed dips after the kick and recovers; the old one-step stall test ended the run
+    # "stalled" at 2.13 s, the window-mean rule runs it to the end.
     result = run("simulate", "--preset", "fig8", "--t-end", "4", "--kick", "2:pi/2", "--json")
+    assert result.exit_code == 0, result.stderr
+    data = json.loads(result.stdout)
+    assert data["status"] == "ok" and data["speeds_after"] is not None
+    assert data["speed_min_after"][0] < data["speeds_after"][0]
+
+
+def test_simulate_real_stall_is_flagged_with_its_time():
+    # An undersized motor 1 (rated 0.5 N*m, breakdown 1.25 N*m, against a 6.4 N*m load and
+    # the 1.47 N*m gravity torque of its block) cannot keep its rotor turning: reported as
+    # stalled with the time the stall began, exit code 1.
+    result = run("simulate", "--preset", "fig8", "--t-end", "4", "--set",
+                 "motor1.rated_torque=0.5", "--json")
     assert result.exit_code == 1
     data = json.loads(result.stdout)
     assert data["status"] == "stalled" and "motor 1 stalled" in data["message"]
-    assert "at t = 2." in data["message"]
+    assert 0.0 <= data["t_fail"] < 4.0 and f"from t = {data['t_fail']:.6g} s" in data["message"]
     assert data["speeds_after"] is None and data["theta_after"] is None
     assert "warning: simulation stalled" in result.stderr
 

@@ -150,11 +150,12 @@ def test_n1_motors_lock_at_theory_phase(kind: str, breakdown: float,
     # load; Kloss with breakdown ratio 4 or d-q with 6: with less margin the small EB
     # rotors stall at the start, see the n1 preset comment) free to lock, started on the
     # linear steady state at theta0 = theory + starts (rad).  The locked theta (lock
-    # window 5-10 s) is compared with the theory evaluated at the simulated mean speed
+    # window 10-20 s: with the motors' own rotors the start settles in about 10 s)
+    # is compared with the theory evaluated at the simulated mean speed
     # (the motors settle near 48.9-49.0 rad/s, not wm): tolerance eps rad (first-order
     # theory; the speed ripple, about +-1.4 rad/s, is a further O(eps) effect).
-    # Measured: Kloss 5.1704-5.1731 rad vs theory 5.1731-5.1732 (|diff| <= 0.0028),
-    # d-q 5.1656 / 5.1730 vs 5.1709 / 5.1716 (|diff| <= 0.0053).
+    # Measured (catalogue motor rotors): Kloss 5.1709 rad from every start, d-q 5.1721 vs
+    # theory 5.163-5.168 at the simulated speeds (|diff| <= 0.01).
     p = preset("n1")
     m = default_motors(p, kind, speed_ratio=1, breakdown_ratio=breakdown)
     assert m[0] == m[1]
@@ -163,12 +164,15 @@ def test_n1_motors_lock_at_theory_phase(kind: str, breakdown: float,
     locked = []
     for d0 in starts:
         y0 = linear_steady_state(p, speeds, phases=(0.0, -(th0 + d0)))
-        res = simulate(p, motors=m, t_end=10.0, initial_state=y0)
+        res = simulate(p, motors=m, t_end=20.0, initial_state=y0)
         assert res.status == "ok", res.message
-        lk = res.lock(5.0, 10.0)
+        lk = res.lock(10.0, 20.0)
         assert lk.locked, lk
-        w = res.mean_speeds(5.0, 10.0)
-        assert w[0] == pytest.approx(w[1], rel=1e-4)  # frequency-locked 1:1
+        w = res.mean_speeds(10.0, 20.0)
+        # frequency-locked 1:1 (|drift| < LOCK_DRIFT_TOL is the exact statement; the window
+        # means of the d-q pair, whose speeds swing by about 100 rad/s peak to peak with the
+        # catalogue rotors, differ by up to 1e-4 of the speed)
+        assert w[0] == pytest.approx(w[1], rel=2e-4)
         theory = float(vibrational_torques(p.replace(wm=float(w[0]))).theta_stable)
         assert _circ(lk.theta, theory) < EPS
         locked.append(lk.theta)
@@ -285,9 +289,14 @@ def test_speed_ratio_motors() -> None:
     assert m2.rated_speed_rpm == 1410.0 and m2.pole_pairs == 2
     assert m2.rated_slip == pytest.approx(m1.rated_slip, rel=1e-12)
     assert vm.table2_motors(speed_ratio=1)[0] == vm.table2_motors(speed_ratio=1)[1]
-    # default unchanged: Table 2 as printed, whatever n is (motor 2 at 47.5006 Hz)
+    # table2_motors' default: Table 2 as printed, whatever n is (motor 2 at 47.5006 Hz)
     assert vm.table2_motors()[1].f_supply == 47.5006
-    assert default_motors(preset("n2"))[1].f_supply == 47.5006
+    # n = 3 keeps Table 2's motor 2 as printed; any other n gets motor 1's design at n
+    # times its supply frequency unless speed_ratio says otherwise
+    assert default_motors(preset("fig8"))[1].f_supply == 47.5006
+    assert default_motors(preset("n2"))[1].f_supply == pytest.approx(2 * 15.8323, rel=1e-15)
+    assert default_motors(preset("n2"), speed_ratio=3)[1].f_supply == pytest.approx(
+        3 * 15.8323, rel=1e-15)
     ideal = default_motors(preset("n4"), "ideal", speed_ratio=4)
     assert ideal[1].speed == pytest.approx(4 * ideal[0].speed, rel=1e-15)
     for bad in (0, 2.5, True):

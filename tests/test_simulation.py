@@ -20,9 +20,10 @@ from vibrosync.params import ParameterError, preset
 
 NO_DAMPING = dict(fx1=0.0, fy1=0.0, fpsi1=0.0, fx2=0.0, fy2=0.0, fpsi2=0.0, f1=0.0, f2=0.0)
 SUMMARY_KEYS = [
-    "speeds_before", "speeds_after", "locked_before", "locked_after", "theta_before",
-    "theta_after", "drift_before", "drift_after", "wall_s", "n_rhs", "n_steps",
-]
+    f"{k}_{w}" for w in ("before", "after")
+    for k in ("speeds", "locked", "state", "theta", "drift", "relaxation_time", "t_needed",
+              "speed_min", "speed_swing", "hunting")
+] + ["returned", "wall_s", "n_rhs", "n_steps"]
 
 
 # ------------------------------------------------------------------ integrator
@@ -33,7 +34,7 @@ def _fixed_step_error(n_steps: int, t_end: float = 10.0) -> float:
     _dop853.integrate(
         _dop853.SYSTEM_TEST, y, 0.0, t_end, t_end, z1, np.zeros(4, np.int64), z1, z1,
         1e-8, 1e-10, np.zeros(2), np.inf, t_end / n_steps, np.zeros(0), np.zeros((0, 6)), 0,
-        np.zeros(6), np.zeros(2, np.int64), 10**7, stats,
+        np.zeros(6), np.zeros(4), 10**7, stats,
     )
     assert stats[0] == n_steps
     exact = [math.exp(math.sin(t_end)), 1 / (1 + t_end**2), math.cos(t_end), -math.sin(t_end)]
@@ -173,12 +174,18 @@ def test_paper_scenario_speeds_and_summary(name):
         if lk is None:
             continue
         assert (s[f"theta_{key}"] is None) == (not lk)
+        state = s[f"state_{key}"]
+        assert lk == (state == "locked")
+        window = r.lock(*r.windows()[0 if key == "before" else 1])
         if lk:
             assert 0.0 <= s[f"theta_{key}"] < 2 * math.pi
-            assert abs(s[f"drift_{key}"]) < S.DRIFT_TOL
+            assert abs(s[f"drift_{key}"]) < S.LOCK_DRIFT_TOL
+        elif state == "settling":
+            assert S.LOCK_DRIFT_TOL <= abs(s[f"drift_{key}"]) < S.DRIFT_TOL
+        elif state == "drifting":
+            assert abs(s[f"drift_{key}"]) >= S.DRIFT_TOL or window.swing >= S.SWING_TOL
         else:
-            assert abs(s[f"drift_{key}"]) >= S.DRIFT_TOL or r.lock(
-                *r.windows()[0 if key == "before" else 1]).swing >= S.SWING_TOL
+            assert key == "after" and state == "moved" and s["returned"] is False
     assert r.stats.n_steps > 0 and r.stats.n_rhs > 12 * r.stats.n_steps
     assert np.all(np.isfinite(r.data.Te1.values)) and np.all(np.isfinite(r.data.theta.values))
 

@@ -193,7 +193,7 @@ def _done(status, t, h_abs, err_old, ctrl, k_out):  # pragma: no cover - compile
 
 @numba.njit(cache=True, nogil=True)
 def integrate(system, y, t0, t1, t_pause, P, kinds, mp1, mp2, rtol, atol, ctrl, max_step,
-              fixed_step, t_out, out, k_out, limits, stall_armed, max_steps,
+              fixed_step, t_out, out, k_out, limits, stall_window, max_steps,
               stats):  # pragma: no cover - compiled
     """Integrate y' = f(t, y) from t0 to t1 in place (y holds the final state).
 
@@ -205,10 +205,13 @@ def integrate(system, y, t0, t1, t_pause, P, kinds, mp1, mp2, rtol, atol, ctrl, 
     max_step; fixed_step (> 0: take constant steps of that size, no error control);
     t_out (m,) sample times (sorted), out (m, n + 2) rows [state, te1, te2] written for
     t0 < t_out[k] <= t1 starting at index k_out (t_out[k_out] == t0 is written too);
-    limits = [max |x|, |y| (m), max |psi| (rad), stall_hi1, stall_lo1, stall_hi2,
-    stall_lo2 (rad/s)]; stall_armed (2,) int flags in/out (rotor i reached stall_hi);
-    max_steps; stats (5,) int64 accumulated [n_steps, n_rejected, n_rhs, n_rhs_output,
-    fail_index].
+    limits = [max |x|, |y| (m), max |psi| (rad), window1 (s), threshold1 (rad/s),
+    window2, threshold2]: a rotor whose mean speed over a window of at least window_i
+    (its phase advance divided by the elapsed time) is below threshold_i is stalled
+    (window_i <= 0: no check); stall_window (4,) in/out [t_start1, phi_start1, t_start2,
+    phi_start2], the start of each rotor's current window (left at the stalled window's
+    start on STATUS_STALLED); max_steps; stats (5,) int64 accumulated [n_steps,
+    n_rejected, n_rhs, n_rhs_output, fail_index].
 
     Returns (status, t_reached, k_out_next).
     """
@@ -390,15 +393,16 @@ def integrate(system, y, t0, t1, t_pause, P, kinds, mp1, mp2, rtol, atol, ctrl, 
                     stats[4] = j
                     return _done(STATUS_DIVERGED, t, h_abs, err_old, ctrl, k_out)
             for i in range(2):
-                hi = limits[2 + 2 * i]
-                lo = limits[3 + 2 * i]
-                w = y[14 + i]
-                if hi > 0.0:
-                    if w >= hi:
-                        stall_armed[i] = 1
-                    if w < -lo or (stall_armed[i] == 1 and w < lo):
-                        stats[4] = 14 + i
-                        return _done(STATUS_STALLED, t, h_abs, err_old, ctrl, k_out)
+                window = limits[2 + 2 * i]
+                if window > 0.0:
+                    elapsed = t - stall_window[2 * i]
+                    if elapsed >= window:
+                        mean = (y[6 + i] - stall_window[2 * i + 1]) / elapsed
+                        if mean < limits[3 + 2 * i]:
+                            stats[4] = 14 + i
+                            return _done(STATUS_STALLED, t, h_abs, err_old, ctrl, k_out)
+                        stall_window[2 * i] = t
+                        stall_window[2 * i + 1] = y[6 + i]
         if t >= t_pause and t < t1:
             return _done(STATUS_OK, t, h_abs, err_old, ctrl, k_out)
     return _done(STATUS_OK, t, h_abs, err_old, ctrl, k_out)

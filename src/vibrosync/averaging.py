@@ -239,7 +239,11 @@ class _Machine:
                  mount: Mount, steps: int) -> None:
         self.params = params
         self.n = _check_scalar_params(params)
-        self.P = pack_params(params, exact_rotation=exact_rotation, mount=mount)
+        from vibrosync.simulation import with_motor_inertia
+
+        # the rotors carry the motors' own rotors, as in the simulator
+        self.P = pack_params(with_motor_inertia(params, motors), exact_rotation=exact_rotation,
+                             mount=mount)
         self.m1, self.m2 = motors
         ns = (int(self.m1.n_states), int(self.m2.n_states))
         self.kinds = np.array([int(self.m1.kind), int(self.m2.kind), ns[0], ns[1]],
@@ -504,6 +508,7 @@ def auto_steps(params: Params, motors: tuple[Any, Any]) -> int:
     """
     rate = 4.0 * float(params.n) * float(params.wm)
     for m, jo in zip(motors, (float(params.Jo1), float(params.Jo2)), strict=True):
+        jo += float(getattr(m, "inertia", 0.0))  # the motor's own rotor turns with the EB
         if isinstance(m, KlossMotor):
             rate = max(rate, abs(float(m.torque_slope(m.rated_speed))) / jo)
         elif isinstance(m, DQMotor):

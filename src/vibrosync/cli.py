@@ -27,8 +27,9 @@ from vibrosync.params import (
     ParameterError,
     Params,
     field_unit,
-    load_toml,
+    load_config,
     parse_assignment,
+    parse_motor_assignment,
     parse_value,
     preset,
     preset_names,
@@ -105,7 +106,8 @@ SetOpt = Annotated[
     typer.Option(
         "--set",
         "-s",
-        help="Override one parameter, NAME=VALUE (repeatable; values like 5e4, pi/3).",
+        help="Override one parameter, NAME=VALUE (repeatable; values like 5e4, pi/3); "
+        "motor data as motor1.FIELD=VALUE / motor2.FIELD=VALUE (simulate, lock-range, sweep).",
     ),
 ]
 ConventionOpt = Annotated[
@@ -123,18 +125,91 @@ JsonOpt = Annotated[
 ]
 
 
-def build_params(preset_name: str, config: Path | None, sets: Sequence[str] | None) -> Params:
-    """Parameters from ``--preset`` (or the file's ``preset`` key), ``--config``, ``--set``."""
+def build_inputs(
+    preset_name: str, config: Path | None, sets: Sequence[str] | None
+) -> tuple[Params, dict[str, float]]:
+    """Parameters and motor data from ``--preset`` (or the file's ``preset`` key),
+    ``--config`` (with its ``[motor1]`` / ``[motor2]`` tables) and ``--set`` (``NAME=VALUE``
+    or ``motorN.FIELD=VALUE``, which win over the file)."""
+    motors: dict[str, float] = {}
     if config is not None:
         # the file's own `preset = ...` key, if any, wins over --preset
-        params = load_toml(config, base=preset_name)
+        loaded = load_config(config, base=preset_name)
+        params = loaded.params
+        motors.update(loaded.motors)
     else:
         params = preset(preset_name)
     changes: dict[str, float] = {}
     for item in sets or ():
+        motor = parse_motor_assignment(item)
+        if motor is not None:
+            motors[motor[0]] = motor[1]
+            continue
         name, value = parse_assignment(item)
         changes[name] = value
-    return params.replace(**changes) if changes else params
+    return (params.replace(**changes) if changes else params), motors
+
+
+def build_params(preset_name: str, config: Path | None, sets: Sequence[str] | None) -> Params:
+    """Parameters from ``--preset`` (or the file's ``preset`` key), ``--config``, ``--set``.
+
+    For the commands without motors: a ``--set motorN.FIELD`` is refused; a file's motor
+    tables are read (and checked for form) but have nothing to act on.
+    """
+    for item in sets or ():
+        motor = parse_motor_assignment(item)
+        if motor is not None:
+            raise CliError(
+                f"--set {item}: motor data apply to simulate, lock-range and sweep --simulate"
+            )
+    return build_inputs(preset_name, config, sets)[0]
+
+
+def build_motors(params: Params, kind: str, overrides: dict[str, float]) -> tuple[Any, Any]:
+    """The Table 2 motors of ``kind`` sized to ``params`` with ``overrides`` applied."""
+    from vibrosync.motors import apply_motor_overrides
+    from vibrosync.simulation import default_motors
+
+    pair = default_motors(params, kind=kind)
+    if overrides and kind == "ideal":
+        raise CliError("--motor ideal: ideal drives take no motor data (give --motor kloss|dq)")
+    return apply_motor_overrides(pair, overrides) if overrides else pair
+
+
+def _motor_rows(pair: Sequence[Any]) -> list[dict[str, Any]]:
+    """The motors' data (every field with its unit, and the rotor inertia used)."""
+    import dataclasses
+
+    rows = []
+    for m in pair:
+        row: dict[str, Any] = {"model": type(m).__name__}
+        for f in dataclasses.fields(m):
+            if f.init:
+                row[f.name] = getattr(m, f.name)
+        if hasattr(m, "inertia"):
+            row["rotor_inertia"] = float(m.inertia)
+        rows.append(row)
+    return rows
+
+
+def _motor_warnings(params: Params, pair: Sequence[Any]) -> list[str]:
+    """One line per motor that would hunt at its operating point (motor_stability)."""
+    from vibrosync.simulation import motor_stability
+
+    out = []
+    for st in motor_stability(params, pair):
+        if not math.isfinite(st.omega):
+            out.append(
+                f"motor {st.rotor} has no stable operating point: its breakdown torque is "
+                "below the closed-form load (the run starts it at the nominal speed)"
+            )
+        elif st.hunting:
+            out.append(
+                f"motor {st.rotor} would hunt at {st.omega:.4g} rad/s: an electromechanical "
+                f"eigenvalue has real part {st.max_real:.3g} 1/s > 0 (rotor inertia "
+                f"{st.inertia:.4g} kg*m^2); a heavier rotor or another sizing moves it"
+            )
+    return out
 
 
 def _jsonable(value: Any) -> Any:
@@ -354,15 +429,22 @@ def simulate_cmd(
     out: Annotated[Path | None, typer.Option("--out", help="Write the run as NetCDF.")] = None,
     as_json: JsonOpt = False,
 ) -> None:
-    """Simulate the full machine with induction motors (Section 7)."""
-    params = _scalar_params(preset_name, config, sets)
+    """Simulate the full machine with induction motors (Section 7).
+
+    ``wm`` is the operating speed: changing it scales both Table 2 supply frequencies at
+    constant V/f; ``--set motor2.f_supply=HZ`` (or a ``[motor2]`` table) sets a motor's own
+    data and wins.
+    """
+    params, overrides = build_inputs(preset_name, config, sets)
+    _require_scalar(params)
     from vibrosync import simulation
 
     if t_end <= 0 or not math.isfinite(t_end):
         raise CliError(f"--t-end = {t_end!r}: must be > 0 (unit: s)")
     kicks = [parse_kick(k) for k in kick] if kick is not None else [(20.0, math.pi / 2)]
     events = tuple(simulation.Kick(t=t, rotor=2, dphi=d) for t, d in kicks if t < t_end)
-    motors = simulation.default_motors(params, kind=motor.value)
+    motors = build_motors(params, motor.value, overrides)
+    warnings = _motor_warnings(params, motors)
     kwargs: dict[str, Any] = dict(
         motors=motors, t_end=t_end, events=events, rtol=rtol, atol=atol, backend=backend.value
     )
@@ -376,11 +458,26 @@ def simulate_cmd(
     summary["status"] = result.status
     if result.status != "ok":
         summary["message"] = result.message
+        summary["t_fail"] = result.t_fail
+    for i in range(2):
+        if any(summary.get(f"hunting_{w}") and summary[f"hunting_{w}"][i]
+               for w in ("before", "after")):
+            warnings.append(
+                f"EB{i + 1} speed swings by more than {simulation.HUNTING_SWING:.0%} of its "
+                "mean (see speed_swing_*): the motor hunts or the rotor slips"
+            )
+    summary["motors"] = _motor_rows(motors)
+    summary["warnings"] = warnings
     if as_json:
         _print_json(summary)
     else:
-        rows = [(k, v, "") for k, v in summary.items()]
+        rows = [(k, v, "") for k, v in summary.items() if k not in ("motors", "warnings")]
+        for i, row in enumerate(summary["motors"]):
+            rows.append((f"motor{i + 1}", ", ".join(
+                f"{k}={_fmt(v)}" for k, v in row.items()), ""))
         _print_table(f"simulation ({preset_name}, {motor.value} motors)", rows)
+        for w in warnings:
+            typer.echo(f"warning: {w}", err=True)
     if result.status != "ok":
         typer.echo(f"warning: simulation {result.status}: {result.message}", err=True)
         raise typer.Exit(code=1)
@@ -427,7 +524,10 @@ def sweep_cmd(
     as_json: JsonOpt = False,
 ) -> None:
     """Sweep closed-form quantities or full simulations over a grid into a Zarr store."""
-    params = _scalar_params(preset_name, config, sets)
+    params, overrides = build_inputs(preset_name, config, sets)
+    _require_scalar(params)
+    if overrides and not simulate:
+        raise CliError("motor data (motorN.FIELD) apply only to a sweep with --simulate")
     from vibrosync import sweep as sweep_mod
     from vibrosync.quantities import closed_form
 
@@ -438,10 +538,11 @@ def sweep_cmd(
         raise CliError("--scheduler and --workers exclude each other")
     executor: Any = scheduler if scheduler is not None else workers
     if simulate:
-        kwargs: dict[str, Any] = {
-            "quantity": None,
-            "simulate_options": {"t_end": t_end, "motors": motor.value},
-        }
+        sim_options: dict[str, Any] = {"t_end": t_end, "motors": motor.value}
+        if overrides:
+            build_motors(params, motor.value, overrides)  # refuse bad motor data up front
+            sim_options["motor_overrides"] = overrides
+        kwargs: dict[str, Any] = {"quantity": None, "simulate_options": sim_options}
     else:
         kwargs = {"quantity": closed_form(quantity or "", convention=convention.value)}
     grid = sweep_mod.Grid(axes)
@@ -531,11 +632,13 @@ def lock_range_cmd(
     as_json: JsonOpt = False,
 ) -> None:
     """Locking range of a motor parameter by bracketing simulations, with the Adler fit."""
-    params = _scalar_params(preset_name, config, sets)
+    params, overrides = build_inputs(preset_name, config, sets)
+    _require_scalar(params)
     from vibrosync.locking import simulated_lock_range
 
     if motor is MotorChoice.ideal:
         raise CliError("--motor ideal: ideal drives cannot be detuned into or out of lock")
+    motors = build_motors(params, motor.value, overrides)
     count = {"n": 0}
 
     def on_probe(_: Any) -> None:
@@ -545,7 +648,7 @@ def lock_range_cmd(
 
     res = simulated_lock_range(
         params,
-        motors=motor.value,
+        motors=motors,
         parameter=param,
         step=step,
         tolerance=tolerance,

@@ -398,8 +398,6 @@ def simulated_lock_range(
     torque-speed curve shifts with the synchronous speed).  The search starts at the motor's current
     value; ``step`` defaults to 2e-4 of it and ``tolerance`` to step/32.
     """
-    import dataclasses
-
     from vibrosync import simulation
 
     if not 0 < window < t_end:
@@ -415,18 +413,17 @@ def simulated_lock_range(
     tolerance = step / 32 if tolerance is None else float(tolerance)
     opts = dict(simulate_options or {})
 
-    from vibrosync.motors import with_supply_frequency
+    from vibrosync.motors import replace_motor_field
 
     def probe(value: float) -> LockProbe:
         trial = list(pair)
-        if attr == "f_supply":
-            trial[i] = with_supply_frequency(pair[i], value)
-        else:
-            trial[i] = dataclasses.replace(pair[i], **{attr: value})
+        trial[i] = replace_motor_field(pair[i], attr, value, label=f"motor{i + 1}")
         res = simulation.simulate(params, motors=tuple(trial), t_end=t_end, **opts)
         if res.status != "ok":
             return LockProbe(value, False, error=f"{res.status}: {res.message}")
-        lk = res.lock(t_end - window, t_end)
+        # a bounded phase (locked or still settling, |drift| < DRIFT_TOL) counts as inside
+        # the range: near an edge the relaxation takes longer than a probe run
+        lk = res.lock(t_end - window, t_end, drift_tol=simulation.DRIFT_TOL)
         return LockProbe(value, bool(lk.locked), lk.theta, float(lk.drift))
 
     return bracket_lock_range(

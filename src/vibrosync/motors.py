@@ -104,6 +104,11 @@ __all__ = [
     "operating_point",
     "steady_speed",
     "kloss_torque",
+    "catalogue_rotor_inertia",
+    "motor_fields",
+    "replace_motor_field",
+    "apply_motor_overrides",
+    "split_motor_key",
     "TABLE2_F_SUPPLY",
     "TABLE2_POLE_PAIRS",
     "TABLE2_RATED_SPEED_RPM",
@@ -151,6 +156,20 @@ _DQ_LM_OVER_LL = 20.0
 
 _RPM = math.pi / 30.0  # (rad/s) per (r/min)
 
+#: Catalogue scaling of the motor's own rotor inertia (not in the paper).  Manufacturers'
+#: catalogues of 4-pole (2 pole-pair) IEC totally enclosed cage motors list rotor
+#: inertias of roughly 0.003 kg*m^2 at 1 kW to 0.03 kg*m^2 at 7.5 kW (docs/MODEL.md, from
+#: such catalogues; makers differ by about +-30 %).  :func:`catalogue_rotor_inertia`
+#: interpolates log-linearly between these two points, J = J_REF (P50 / P_REF)^ALPHA,
+#: ALPHA = ln(10) / ln(7.5) = 1.14, with P50 the 50 Hz rating of a motor whose rated torque
+#: is Tr (a V/f-fed motor keeps its torque rating across supply frequency, so the frame
+#: is set by the torque): P50 = Tr * 2 pi 50 / p.  Other pole counts scale with the same
+#: torque rule (a frame of the same torque).  Outside about 0.5-10 kW it is an
+#: extrapolation: give the datasheet value instead.
+CATALOGUE_INERTIA_REF = 0.003  #: kg*m^2 at CATALOGUE_POWER_REF (4-pole)
+CATALOGUE_POWER_REF = 1000.0  #: W
+CATALOGUE_INERTIA_EXPONENT = math.log(10.0) / math.log(7.5)
+
 
 class MotorParameterError(ParameterError):
     """A motor parameter is invalid; the message names field, value and unit."""
@@ -175,6 +194,9 @@ def _check_fields(obj: Any, positive: tuple[str, ...], nonneg: tuple[str, ...] =
         unit = f.metadata.get("unit", "")
         if isinstance(v, bool) or not isinstance(v, int | float | np.integer | np.floating):
             _fail(cls, f.name, v, "must be a real number", unit)
+        if f.name == "rotor_inertia" and cls == "KlossMotor" and math.isnan(float(v)):
+            object.__setattr__(obj, f.name, math.nan)  # nan: the catalogue value
+            continue
         if not math.isfinite(float(v)):
             _fail(cls, f.name, v, "must be finite", unit)
         if f.name in positive and not v > 0:
@@ -264,6 +286,11 @@ class KlossMotor:
     rated_speed_rpm: float = _fld(TABLE2_RATED_SPEED_RPM[0], "r/min", "Rated speed (Table 2).")
     rated_torque: float = _fld(DEFAULT_RATED_TORQUE[0], "N*m", "Rated torque (assumption).")
     breakdown_ratio: float = _fld(DEFAULT_BREAKDOWN_RATIO, "1", "Tb/Tr (assumption).")
+    rotor_inertia: float = _fld(
+        math.nan, "kg*m^2",
+        "Moment of inertia of the motor's own rotor, added to the EB's on the same shaft "
+        "(nan: the catalogue value for the rated torque, catalogue_rotor_inertia).",
+    )
 
     kind: int = field(default=KIND_KLOSS, init=False, repr=False)
     n_states: int = field(default=0, init=False, repr=False)
@@ -272,6 +299,7 @@ class KlossMotor:
         _check_fields(
             self,
             positive=("f_supply", "pole_pairs", "rated_speed_rpm", "rated_torque"),
+            nonneg=("rotor_inertia",),
         )
         ns = self.synchronous_speed_rpm
         if not self.rated_speed_rpm < ns:
@@ -307,6 +335,14 @@ class KlossMotor:
     def breakdown_torque(self) -> float:
         """Tb = lambda Tr, N*m."""
         return self.breakdown_ratio * self.rated_torque
+
+    @property
+    def inertia(self) -> float:
+        """The motor rotor's moment of inertia, kg*m^2 (``rotor_inertia``, or the catalogue
+        value for the rated torque when that is nan)."""
+        if math.isnan(self.rotor_inertia):
+            return float(catalogue_rotor_inertia(self.rated_torque, self.pole_pairs))
+        return self.rotor_inertia
 
     @property
     def breakdown_slip(self) -> float:
@@ -353,11 +389,8 @@ class KlossMotor:
         return out if np.ndim(out) else float(out)
 
     def with_rated_torque(self, rated_torque: float) -> KlossMotor:
-        """A copy with another rated torque."""
-        return KlossMotor(
-            self.f_supply, self.pole_pairs, self.rated_speed_rpm, rated_torque,
-            self.breakdown_ratio,
-        )
+        """A copy with another rated torque (a catalogue inertia follows the new torque)."""
+        return dataclasses.replace(self, rated_torque=rated_torque)
 
 
 @dataclass(frozen=True)
@@ -407,6 +440,11 @@ class DQMotor:
     Lr: float = field(metadata={"unit": "H", "doc": "Rotor self inductance Llr + Lm."})
     Lm: float = field(metadata={"unit": "H", "doc": "Magnetizing inductance."})
     voltage: float = field(metadata={"unit": "V", "doc": "Supply line voltage, RMS."})
+    rotor_inertia: float = field(
+        default=0.0,
+        metadata={"unit": "kg*m^2", "doc": "Moment of inertia of the motor's own rotor, added "
+                  "to the EB's (from_rated: the catalogue value for the rated torque)."},
+    )
 
     kind: int = field(default=KIND_DQ, init=False, repr=False)
     n_states: int = field(default=4, init=False, repr=False)
@@ -415,7 +453,7 @@ class DQMotor:
         _check_fields(
             self,
             positive=("f_supply", "pole_pairs", "Rr", "Ls", "Lr", "Lm", "voltage"),
-            nonneg=("Rs",),
+            nonneg=("Rs", "rotor_inertia"),
         )
         if not self.Ls > self.Lm:
             _fail("DQMotor", "Ls", self.Ls, f"must exceed Lm = {self.Lm!r} (leakage > 0)", "H")
@@ -432,6 +470,11 @@ class DQMotor:
     def electrical_frequency(self) -> float:
         """we = 2 pi f, rad/s."""
         return 2.0 * math.pi * self.f_supply
+
+    @property
+    def inertia(self) -> float:
+        """The motor rotor's moment of inertia, kg*m^2."""
+        return self.rotor_inertia
 
     @property
     def phase_voltage_peak(self) -> float:
@@ -647,6 +690,7 @@ class DQMotor:
         voltage: float | None = None,
         rs_over_rr: float = _DQ_RS_OVER_RR,
         lm_over_ll: float = _DQ_LM_OVER_LL,
+        rotor_inertia: float | None = None,
     ) -> DQMotor:
         """Parameters whose steady-state curve has the given rated point and Tb/Tr.
 
@@ -657,6 +701,19 @@ class DQMotor:
         motoring breakdown torque is breakdown_ratio times the torque at the rated slip
         (closed-form Thevenin breakdown), then c so that T(rated speed) = rated_torque.
         The rated point is met to solver precision (about 1e-12 relative).
+        rotor_inertia (kg*m^2): None gives :func:`catalogue_rotor_inertia` of the rated
+        torque.
+
+        Per-unit check (:meth:`per_unit`, base: the 50 Hz rating P50 = Tr 2 pi 50 / p at
+        400 V): the defaults give Xm = 1.77 p.u. and Xls = Xlr = 0.089 p.u. for both Table
+        2 motors, in the range of small cage motors (Krause, Wasynczuk, Sudhoff, *Analysis
+        of Electric Machinery and Drive Systems*, example machines of the chapter
+        "Symmetrical induction machines": Xm about 1.2-2.3, Xls about 0.035-0.07 p.u.).
+        Rs = Rr come out at 0.0028 p.u. (motor 1) and 0.0086 p.u. (motor 2), an order of
+        magnitude below the 0.02-0.05 p.u. of motors of that size: Table 2's rated speeds
+        are 1.05 % below synchronous at 15.83 and 47.50 Hz, a slip speed of 5 and 15
+        r/min, i.e. 0.33 % and 1.0 % slip at 50 Hz, where 1 kW cage motors slip 4-6 %.
+        The low resistance follows from Table 2's rated points, not from an assumption.
         """
         try:
             ref = KlossMotor(f_supply, pole_pairs, rated_speed_rpm, rated_torque,
@@ -708,10 +765,115 @@ class DQMotor:
         rho = math.exp(log_rho)
         unit = build(rho, 1.0)
         scale = unit.steady_torque(omega_r) / rated_torque
-        return build(rho, scale)
+        if rotor_inertia is None:
+            rotor_inertia = float(catalogue_rotor_inertia(rated_torque, pole_pairs))
+        return dataclasses.replace(build(rho, scale), rotor_inertia=rotor_inertia)
+
+    def per_unit(self, rated_torque: float) -> dict[str, float]:
+        """Impedances in per unit of the 50 Hz base of a motor of this rated torque.
+
+        Base power P50 = rated_torque * 2 pi 50 / p, base voltage the V/f-scaled line
+        voltage at 50 Hz, base impedance V^2 / P50; reactances at 50 Hz.  For comparing
+        with published per-unit data (see :meth:`from_rated`).
+        """
+        if not rated_torque > 0:
+            _fail("DQMotor.per_unit", "rated_torque", rated_torque, "must be > 0", "N*m")
+        v50 = self.voltage * 50.0 / self.f_supply
+        p50 = rated_torque * 2.0 * math.pi * 50.0 / self.pole_pairs
+        zb = v50 * v50 / p50
+        w50 = 2.0 * math.pi * 50.0
+        return {
+            "Rs": self.Rs / zb, "Rr": self.Rr / zb, "Xls": w50 * (self.Ls - self.Lm) / zb,
+            "Xlr": w50 * (self.Lr - self.Lm) / zb, "Xm": w50 * self.Lm / zb,
+        }
 
 
 Motor = IdealDrive | KlossMotor | DQMotor
+
+
+def catalogue_rotor_inertia(rated_torque: Any, pole_pairs: Any = 2) -> Any:
+    """Catalogue estimate of a cage motor's rotor inertia (kg*m^2) from its rated torque.
+
+    J = CATALOGUE_INERTIA_REF (P50 / CATALOGUE_POWER_REF)^CATALOGUE_INERTIA_EXPONENT with
+    P50 = rated_torque 2 pi 50 / pole_pairs (the module constants say where the numbers
+    come from).  Table 2's motors sized to the fig8 load (6.4 and 7.5 N*m) get 0.0031 and
+    0.0036 kg*m^2, against 0.0075 kg*m^2 of a 3 kg block at 0.05 m.  Vectorized.
+    """
+    tr = np.asarray(rated_torque, dtype=float)
+    pp = np.asarray(pole_pairs, dtype=float)
+    if np.any(~(tr > 0)) or np.any(~np.isfinite(tr)):
+        _fail("catalogue_rotor_inertia", "rated_torque", rated_torque, "must be finite and > 0",
+              "N*m")
+    p50 = tr * 2.0 * math.pi * 50.0 / pp
+    out = CATALOGUE_INERTIA_REF * (p50 / CATALOGUE_POWER_REF) ** CATALOGUE_INERTIA_EXPONENT
+    return out if np.ndim(out) else float(out)
+
+
+def motor_fields(motor: Any) -> tuple[str, ...]:
+    """Names of the user-settable fields of a motor model (its dataclass init fields)."""
+    if not dataclasses.is_dataclass(motor):
+        return ()
+    return tuple(f.name for f in dataclasses.fields(motor) if f.init)
+
+
+def split_motor_key(name: str) -> tuple[int, str] | None:
+    """``"motor1.FIELD"`` -> (0, "FIELD"), ``"motor2.FIELD"`` -> (1, "FIELD"); else None."""
+    head, dot, attr = name.partition(".")
+    if dot and attr and head in ("motor1", "motor2"):
+        return (0 if head == "motor1" else 1), attr
+    return None
+
+
+def replace_motor_field(motor: Any, name: str, value: Any, *, label: str = "") -> Any:
+    """``motor`` with field ``name`` set to ``value``.
+
+    ``f_supply`` is changed as a constant-V/f inverter would (:func:`with_supply_frequency`:
+    the torque-speed curve shifts with the synchronous speed); an integer field takes an
+    integral value.  ``label`` (e.g. "motor2") prefixes the messages.  An unknown field
+    or a bad value raises :class:`MotorParameterError` naming the field, value and unit.
+    """
+    prefix = f"{label}." if label else f"{type(motor).__name__}."
+    fields_ = motor_fields(motor)
+    if name not in fields_:
+        raise MotorParameterError(
+            f"{prefix}{name}: not a field of {type(motor).__name__} "
+            f"(fields: {', '.join(fields_) or 'none'})",
+            field_name=name,
+        )
+    unit = next(f.metadata.get("unit", "") for f in dataclasses.fields(motor) if f.name == name)
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+        raise MotorParameterError(
+            f"{prefix}{name} = {value!r}: expected a number (unit: {unit})", field_name=name
+        )
+    try:
+        if name == "f_supply":
+            return with_supply_frequency(motor, float(value))
+        if isinstance(getattr(motor, name), int) and float(value).is_integer():
+            value = int(value)
+        return dataclasses.replace(motor, **{name: value})
+    except MotorParameterError as exc:
+        text = str(exc)
+        if label and not text.startswith(label):
+            text = f"{label}: {text}"
+        raise MotorParameterError(text, field_name=name) from None
+
+
+def apply_motor_overrides(pair: Any, overrides: Any) -> tuple[Any, Any]:
+    """The motor pair with ``{"motor1.FIELD": value, "motor2.FIELD": value}`` applied.
+
+    Applied in the given order with :func:`replace_motor_field`.  Any other key raises
+    :class:`MotorParameterError`.
+    """
+    motors = list(pair)
+    for key, value in dict(overrides).items():
+        parsed = split_motor_key(key)
+        if parsed is None:
+            raise MotorParameterError(
+                f"{key!r}: expected motor1.FIELD or motor2.FIELD", field_name=key
+            )
+        i, attr = parsed
+        motors[i] = replace_motor_field(motors[i], attr, value, label=f"motor{i + 1}")
+    return motors[0], motors[1]
 
 
 # ======================================================================================

@@ -32,6 +32,9 @@ __all__ = [
     "preset",
     "preset_names",
     "load_toml",
+    "load_config",
+    "ParameterFile",
+    "parse_motor_assignment",
     "save_toml",
     "parse_value",
     "parse_assignment",
@@ -521,6 +524,84 @@ def parse_assignment(text: str) -> tuple[str, float]:
 # ---------------------------------------------------------------------- TOML
 
 
+MOTOR_TABLES = ("motor1", "motor2")
+
+
+def parse_motor_assignment(text: str) -> tuple[str, float] | None:
+    """``motor1.FIELD=VALUE`` / ``motor2.FIELD=VALUE`` as given to ``--set``: (key, value),
+    or None when ``text`` does not name a motor (the field itself is checked against the
+    motor model by :func:`vibrosync.motors.apply_motor_overrides`)."""
+    name, eq, raw = text.partition("=")
+    head, dot, attr = name.strip().partition(".")
+    if not (eq and dot and head in MOTOR_TABLES):
+        return None
+    if not attr:
+        raise ParameterError(f"--set {text!r}: expected {head}.FIELD=VALUE", field_name=name)
+    try:
+        value = parse_value(raw)
+    except ValueError as exc:
+        raise ParameterError(f"{name.strip()} = {raw.strip()!r}: {exc}", field_name=name) from None
+    return name.strip(), value
+
+
+def _motor_tables(data: dict[str, Any], source: str) -> dict[str, float]:
+    """Pop the ``[motor1]`` / ``[motor2]`` tables of a parameter file: {"motorN.FIELD": v}.
+
+    Values are numbers or expression strings such as ``"pi/2"``; anything else is refused
+    here, the field names and values by the motor model when it is built.
+    """
+    out: dict[str, float] = {}
+    for table in MOTOR_TABLES:
+        if table not in data:
+            continue
+        entries = data.pop(table)
+        if not isinstance(entries, dict):
+            raise ParameterError(
+                f"{source}: {table} = {entries!r}: expected a table [{table}] of motor fields",
+                field_name=table,
+            )
+        for key, raw in entries.items():
+            name = f"{table}.{key}"
+            if isinstance(raw, str):
+                try:
+                    raw = parse_value(raw)
+                except ValueError:
+                    raise ParameterError(
+                        f"{source}: {name} = {raw!r}: expected a number", field_name=name
+                    ) from None
+            elif isinstance(raw, bool) or not isinstance(raw, (int, float)):
+                raise ParameterError(
+                    f"{source}: {name} = {raw!r}: expected a number", field_name=name
+                )
+            out[name] = float(raw)
+    return out
+
+
+@dataclass(frozen=True)
+class ParameterFile:
+    """A parameter file: the parameter set and the motor data of its [motor1]/[motor2]."""
+
+    params: Params
+    motors: Mapping[str, float]  #: {"motor1.FIELD": value, ...} (SI units of the field)
+
+
+def load_config(path: str | Path, *, base: str = "table1") -> ParameterFile:
+    """Read a parameter file (:func:`load_toml`) with its ``[motor1]`` / ``[motor2]`` tables.
+
+    Example::
+
+        preset = "fig9"
+        kpsi1 = 4.5e4
+        [motor2]
+        f_supply = 47.17      # Hz, detuned at constant V/f
+        rotor_inertia = 0.004 # kg*m^2
+    """
+    path = Path(path)
+    data = _read_toml(path)
+    motors = _motor_tables(data, str(path))
+    return ParameterFile(_from_mapping(data, str(path), base), motors)
+
+
 def _from_mapping(data: Mapping[str, Any], source: str, base: str = "table1") -> Params:
     data = dict(data)
     base = data.pop("preset", base)
@@ -567,18 +648,21 @@ def load_toml(path: str | Path, *, base: str = "table1") -> Params:
     The file holds field names at top level (or in a ``[params]`` table); numbers may be
     written as TOML numbers or as strings such as ``"pi/3"``.  An optional
     ``preset = "fig8"`` names the base set (default ``base``, itself ``table1``).
-    Unknown keys and wrong types raise :class:`ParameterError`.
+    Unknown keys and wrong types raise :class:`ParameterError`.  ``[motor1]`` /
+    ``[motor2]`` tables (motor data, :func:`load_config`) are checked and left out.
     """
-    path = Path(path)
+    return load_config(path, base=base).params
+
+
+def _read_toml(path: Path) -> dict[str, Any]:
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise ParameterError(f"cannot read parameter file {str(path)!r}: {exc.strerror}") from None
     try:
-        data = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ParameterError(f"{path}: not valid TOML: {exc}") from None
-    return _from_mapping(data, str(path), base)
 
 
 def save_toml(params: Params, path: str | Path) -> None:

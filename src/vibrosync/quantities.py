@@ -281,7 +281,9 @@ class SimulationPoint:
     ``options`` are keyword arguments of :func:`vibrosync.simulation.simulate` (``motors``,
     ``t_end``, ``events``, ``rtol``, ...), plus ``motor_kind`` ("kloss", "dq", "ideal": the
     Table 2 motors of that model sized to the point's load,
-    :func:`vibrosync.simulation.default_motors`, when ``motors`` is not given).  Axes
+    :func:`vibrosync.simulation.default_motors`, when ``motors`` is not given) and
+    ``motor_overrides`` ({"motor1.FIELD": value}: applied to every point's motors before
+    the axes, :func:`vibrosync.motors.apply_motor_overrides`).  Axes
     ``motor1.<attr>`` / ``motor2.<attr>`` replace that field of the motor (the ``motors``
     option, or those default motors for the point's parameters).  Amplitudes ``X1_after``
     ... ``Psi2_after`` are the largest |coordinate| over the summary's "after" window.
@@ -313,37 +315,29 @@ class SimulationPoint:
         motors = self.options.get("motors")
         if motors is None:
             motors = self.options.get("motor_kind")  # None or "kloss" / "dq" / "ideal"
-        if not extra:
+        changes = {**dict(self.options.get("motor_overrides") or {}), **dict(extra)}
+        if not changes:
             return motors
         if motors is None or isinstance(motors, str):
             from vibrosync.simulation import default_motors
 
             motors = default_motors(params, motors or "kloss")
-        motors = list(motors)
-        for name, value in extra.items():
-            parsed = _motor_axis(name)
-            if parsed is None:
+        for name in changes:
+            if _motor_axis(name) is None:
                 raise ParameterError(f"unknown sweep axis {name!r}", field_name=name)
-            i, attr = parsed
-            current = getattr(motors[i], attr)
-            if attr == "f_supply":
-                # detuned as a constant-V/f inverter would: the curve shifts with the
-                # synchronous speed (replacing f_supply alone would pivot a Kloss curve)
-                from vibrosync.motors import with_supply_frequency
+        from vibrosync.motors import apply_motor_overrides
 
-                motors[i] = with_supply_frequency(motors[i], value)
-                continue
-            if isinstance(current, (int, np.integer)) and not isinstance(current, bool):
-                value = int(value) if float(value).is_integer() else value
-            motors[i] = dataclasses.replace(motors[i], **{attr: value})
-        return tuple(motors)
+        # f_supply is detuned as a constant-V/f inverter would (the curve shifts with the
+        # synchronous speed; replacing f_supply alone would pivot a Kloss curve)
+        return apply_motor_overrides(motors, changes)
 
     def warmup(self, params: Params) -> None:
         """Run a very short simulation so that Numba writes its on-disk cache once; local
         pool workers then load the compiled kernels instead of each compiling them."""
         from vibrosync.simulation import simulate
 
-        options = {k: v for k, v in self.options.items() if k not in ("motor_kind", "events")}
+        options = {k: v for k, v in self.options.items()
+                   if k not in ("motor_kind", "motor_overrides", "events")}
         options["motors"] = self._motors(params, {})
         options["t_end"] = 0.01
         try:
@@ -354,7 +348,8 @@ class SimulationPoint:
     def __call__(self, params: Params, extra: Mapping[str, float] | None = None) -> dict[str, Any]:
         from vibrosync.simulation import simulate
 
-        options = {k: v for k, v in self.options.items() if k != "motor_kind"}
+        options = {k: v for k, v in self.options.items()
+                   if k not in ("motor_kind", "motor_overrides")}
         options["motors"] = self._motors(params, extra or {})
         result = simulate(params, **options)
         out: dict[str, Any] = {}

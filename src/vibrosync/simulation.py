@@ -24,7 +24,12 @@ rated torque sized to the load at the operating speeds (wm, n wm):
 from the exact damped linear response (:func:`vibrosync.response.frf`): the power the
 dampers dissipate at the rotor's own frequency divided by its speed.  The motors then
 carry the load at their rated speeds 470 and 1410 r/min (49.22, 147.65 rad/s), so EB1 is
-not captured below the psi resonance near fig8's operating point (MODEL.md).  A rotor with
+not captured below the psi resonance near fig8's operating point (MODEL.md).  ``wm`` is
+the operating speed: other values scale both Table 2 supplies at constant V/f
+(:func:`default_motors`).  Each motor's own rotor inertia (catalogue value by default,
+:func:`vibrosync.motors.catalogue_rotor_inertia`) is added to its EB's jo_i
+(:func:`with_motor_inertia`); :func:`motor_stability` says whether a motor would hunt at
+its operating point.  A rotor with
 an :class:`~vibrosync.motors.IdealDrive` turns at its prescribed constant speed; the
 dataset's Te then is the torque the drive must supply.  :class:`FreeRotor` applies no
 torque at all.
@@ -33,11 +38,17 @@ Failures
 --------
 A run never passes NaNs on silently: non-finite states, a diverging run (a body moving
 more than :data:`MAX_DISPLACEMENT` or swinging more than :data:`MAX_SWING`, or the step
-size collapsing), a stalled motor (a motor-driven rotor that has reached 10 % of its
-synchronous speed dropping below 2 %, or turning backwards faster than 2 %) and an
-exhausted step budget end the run with ``status`` ("nonfinite", "diverged", "stalled";
-"diverged" also for a collapsed step or exhausted step budget, see ``message``) and
-``t_fail``; the data are kept up to the last good sample.  :meth:`SimulationResult.check`
+size collapsing), a stalled motor and an exhausted step budget end the run with ``status``
+("nonfinite", "diverged", "stalled"; "diverged" also for a collapsed step or exhausted
+step budget, see ``message``) and ``t_fail``; the data are kept up to the last good sample.
+A stall is sustained, not momentary: a motor-driven rotor is stalled when its mean speed
+over a window of :data:`STALL_PERIODS` periods of its synchronous speed (the phase advance
+over the window divided by its length; windows restart at every kick) is below
+:data:`STALL_BELOW` of the synchronous speed.  ``t_fail`` of a stall is the start of that
+window (the time the stall began).  Both backends apply this rule, the compiled one on its
+accepted steps, the SciPy one on the output samples.  Transient dips and hunting are not
+failures: :meth:`SimulationResult.summary` reports them (minimum speed and peak-to-peak
+speed swing per window).  :meth:`SimulationResult.check`
 raises :class:`SimulationError` for such a result.
 """
 
@@ -79,20 +90,43 @@ __all__ = [
     "SimulationError",
     "simulate",
     "default_motors",
+    "ripple_torques",
+    "RIPPLE_COVER",
+    "supply_scale",
+    "TABLE2_OPERATING_SPEED",
+    "motor_inertias",
+    "with_motor_inertia",
+    "MotorStability",
+    "motor_stability",
     "resolve_motors",
     "load_torques",
     "linear_steady_state",
     "operating_speeds",
     "DRIFT_TOL",
+    "LOCK_DRIFT_TOL",
+    "RETURN_TOL",
+    "STALL_PERIODS",
+    "STALL_BELOW",
+    "HUNTING_SWING",
     "SWING_TOL",
     "SUMMARY_WINDOW",
     "MAX_DISPLACEMENT",
     "MAX_SWING",
 ]
 
-#: Lock criterion: |drift| of theta (slope of a linear fit over the window) below this,
-#: rad/s.  0.01 rad/s is one phase slip per 630 s; over a 5 s window theta moves 0.05 rad.
+#: Lock criterion: |drift| of theta (slope of a linear fit of the period-averaged theta
+#: over the window) below this, rad/s: over a 5 s window theta moves less than 2.5 mrad.
+#: Locked runs of the paper machines drift by 1e-6 .. 1e-5 rad/s; a phase still relaxing
+#: after a kick or creeping through a bottleneck near the edge of the locking range drifts
+#: by 1e-4 .. 1e-2 rad/s for tens of seconds (fig9, d-q motors, jo = 0.02: 2e-3 .. 8e-3 rad/s
+#: over 150 s), which a looser bound would call locked.
+LOCK_DRIFT_TOL = 5e-4
+#: Phase-slip bound: a |drift| at or above this (rad/s; one slip per 630 s) is "drifting";
+#: between LOCK_DRIFT_TOL and this the phase is bounded but still moving: "settling".
 DRIFT_TOL = 0.01
+#: A lock after a kick counts as the same lock when its theta is within this of the lock
+#: before the kick, rad; otherwise the summary says the phase "moved".
+RETURN_TOL = 0.05
 #: Lock criterion: largest deviation of the period-averaged theta from its linear fit over
 #: the window, rad.  The within-period ripple of a locked theta (over 1 rad with light
 #: rotors and d-q motors) is averaged out first; a phase slip inside the window deviates by
@@ -104,8 +138,18 @@ SUMMARY_WINDOW = 5.0
 MAX_DISPLACEMENT = 1.0
 #: A body swing angle beyond this ends the run as "diverged", rad.
 MAX_SWING = 1.0
-#: Stall detection, fractions of the synchronous speed (module docstring).
-STALL_ARM, STALL_BELOW = 0.10, 0.02
+#: Stall detection (module docstring): a motor-driven rotor is stalled when its mean speed
+#: over a window of STALL_PERIODS periods of its motor's synchronous speed (2 pi / ws each:
+#: 0.63 s for EB1, 0.21 s for EB2 of Table 2) is below STALL_BELOW times that speed.  The
+#: mean over a window is the phase advance divided by the window length, so a speed that
+#: dips below zero for a moment (start-up, a kick, a hunting motor) is not a stall; a rotor
+#: that rocks about a position or turns backwards is.
+STALL_PERIODS = 5.0
+STALL_BELOW = 0.02
+#: Hunting indicator of :meth:`SimulationResult.summary`: the peak-to-peak swing of a
+#: rotor speed over a window above this fraction of its mean speed.  The within-period
+#: ripple of the sized Table 2 rotors (gravity and the vibration load) is a few per cent.
+HUNTING_SWING = 0.5
 #: Step budget of one run of the compiled backend.
 MAX_STEPS = 50_000_000
 
@@ -233,6 +277,46 @@ def load_torques(params: Params, speeds: tuple[float, float] | None = None) -> n
     return np.array([_rotor_load(params, i, float(speeds[i])) for i in range(2)])
 
 
+#: Sizing rule against the torque ripple (:func:`default_motors`): the breakdown torque
+#: covers at least this fraction of :func:`ripple_torques`; the rest the rotor's inertia
+#: absorbs as a speed swing.  Measured (Kloss, fig8): at wm = 45 rad/s the load-sized
+#: motor 1 (breakdown torque 0.28 of the 21 N*m ripple) falls off its curve to 33.5 rad/s,
+#: with 0.41 it holds 44.8 rad/s; at wm = 49.23 the load-sized motor (0.65) holds.
+RIPPLE_COVER = 0.5
+
+
+def ripple_torques(params: Params, speeds: tuple[float, float] | None = None) -> np.ndarray:
+    """Amplitude estimate (N*m) of the oscillating torque on each rotor from the other one.
+
+    The other EB (speed w_j) shakes the IB at w_j (exact damped linear response,
+    :func:`vibrosync.response.frf`: amplitudes X2, Y2, Psi2 to the forces mo_j r w_j^2 and
+    the moment mo_j r l w_j^2 of Eq. 7); the shaft of rotor i then feels the inertia
+    torques of its block, mo_i r w_j^2 (X2 + Y2) + (Jo_i + mo_i r l) w_j^2 Psi2 (the body-
+    acceleration terms of the phi_i equation of Eq. 7, amplitudes added: an upper bound),
+    at the frequencies w_j +- w_i, which average to zero over time.  Same-speed rotors
+    (n = 1) give 0: their mutual torque is the synchronizing torque, not a ripple.
+    """
+    from vibrosync.response import frf
+
+    if speeds is None:
+        speeds = (float(params.wm), float(params.n * params.wm))
+    out = np.zeros(2)
+    if math.isclose(speeds[0], speeds[1], rel_tol=1e-9):
+        return out
+    for i in range(2):
+        j = 1 - i
+        w = float(speeds[j])
+        force = float((params.mo1, params.mo2)[j] * params.r) * w * w
+        amp = {d: abs(complex(np.asarray(frf(params, d, w).H2))) * force
+               for d in ("x", "y", "psi")}
+        amp["psi"] *= float(params.l)
+        a_i = float((params.mo1, params.mo2)[i] * params.r)
+        jo_i = float((params.Jo1, params.Jo2)[i])
+        out[i] = w * w * (a_i * (amp["x"] + amp["y"])
+                          + (jo_i + a_i * float(params.l)) * amp["psi"])
+    return out
+
+
 def linear_steady_state(
     params: Params, speeds: tuple[float, float], phases: tuple[float, float] = (0.0, 0.0),
     *, mount: Mount = "paper",
@@ -270,6 +354,17 @@ def linear_steady_state(
     return y
 
 
+#: The operating speed that Table 2's supply frequencies produce, rad/s (Section 6.1 and
+#: Fig. 8f: 49.23 rad/s): the reference of the supply scaling of :func:`default_motors`.
+TABLE2_OPERATING_SPEED = 49.23
+
+
+def supply_scale(params: Params) -> float:
+    """wm / TABLE2_OPERATING_SPEED: the factor :func:`default_motors` applies to the Table 2
+    supply frequencies (1 for the presets)."""
+    return float(params.wm) / TABLE2_OPERATING_SPEED
+
+
 def default_motors(
     params: Params, kind: str = "kloss", *, breakdown_ratio: float | None = None,
     speed_ratio: int | None = None,
@@ -277,28 +372,124 @@ def default_motors(
     """Table 2 motors of ``kind`` ("kloss", "dq", "ideal") sized to :func:`load_torques`.
 
     The rated torque equals the load at (wm, n wm), so each motor carries it at its rated
-    speed (:func:`vibrosync.motors.size_rated_torque` with the rated slip).  "ideal" gives
-    ideal drives at the Table 2 rated speeds.  ``speed_ratio`` (default None: Table 2's
-    motor 2, 1410 r/min, whatever params.n is) is passed to
-    :func:`vibrosync.motors.table2_motors`: ``speed_ratio=params.n`` gives motor 2 at n
-    times motor 1's speed class (n x 15.8323 Hz, n x 470 r/min), e.g. for the ``n1``,
-    ``n2``, ``n4`` presets: ``simulate(p, motors=default_motors(p, speed_ratio=p.n))``.
+    speed (:func:`vibrosync.motors.size_rated_torque` with the rated slip), unless the
+    breakdown torque would then cover less than :data:`RIPPLE_COVER` of the torque ripple
+    the other exciter imposes (:func:`ripple_torques`); the rated torque is raised to that
+    bound (this happens off the paper's operating point, e.g. fig8 at wm = 45 rad/s).  "ideal" gives
+    ideal drives at the Table 2 rated speeds.  ``speed_ratio`` is passed to
+    :func:`vibrosync.motors.table2_motors`; None (default) gives Table 2's motor 2 (47.5006
+    Hz, 1410 r/min) when params.n == 3 and motor 1's design at n times its supply
+    frequency (n x 15.8323 Hz, n x 470 r/min) for any other n.
+
+    ``wm`` is the operating speed: the supply frequencies are Table 2's scaled by
+    :func:`supply_scale` = wm / 49.23 rad/s at constant V/f
+    (:func:`vibrosync.motors.with_supply_frequency`: the torque-speed curves shift with
+    the synchronous speeds, rated slip speeds kept), so that the rotors run near wm and
+    n wm; the presets (wm = 49.23) keep Table 2's supplies exactly.  Ideal drives are
+    scaled likewise.  The motor rotor inertias are the catalogue values for the sized
+    rated torques (:func:`vibrosync.motors.catalogue_rotor_inertia`).
     """
-    if kind == "ideal":
-        return _motors.table2_motors(params, kind="ideal", speed_ratio=speed_ratio)
-    if kind not in ("kloss", "dq"):
+    if kind not in ("kloss", "dq", "ideal"):
         raise ParameterError(f"motor kind = {kind!r}: expected 'kloss', 'dq' or 'ideal'")
+    if speed_ratio is None and int(np.asarray(params.n)) != 3:
+        speed_ratio = int(np.asarray(params.n))
+    scale = supply_scale(params)
+    if kind == "ideal":
+        pair = _motors.table2_motors(params, kind="ideal", speed_ratio=speed_ratio)
+        return tuple(_motors.IdealDrive(m.speed * scale) for m in pair)  # type: ignore[return-value]
     ratio = _motors.DEFAULT_BREAKDOWN_RATIO if breakdown_ratio is None else breakdown_ratio
     base = _motors.table2_motors(params, kind="kloss", breakdown_ratio=ratio,
                                  speed_ratio=speed_ratio)
     load = load_torques(params)
+    ripple = ripple_torques(params)
     rated = tuple(
-        float(_motors.size_rated_torque(load[i], rated_slip=base[i].rated_slip,
-                                        breakdown_ratio=ratio))
+        max(float(_motors.size_rated_torque(load[i], rated_slip=base[i].rated_slip,
+                                            breakdown_ratio=ratio)),
+            RIPPLE_COVER * float(ripple[i]) / ratio)
         for i in range(2)
     )
-    return _motors.table2_motors(params, kind=kind, rated_torque=rated, breakdown_ratio=ratio,
+    pair = _motors.table2_motors(params, kind=kind, rated_torque=rated, breakdown_ratio=ratio,
                                  speed_ratio=speed_ratio)
+    if scale != 1.0:
+        pair = tuple(_motors.with_supply_frequency(m, m.f_supply * scale) for m in pair)
+    if kind == "kloss":  # make the catalogue inertia explicit (it is part of the motor data)
+        pair = tuple(dataclasses.replace(m, rotor_inertia=m.inertia) for m in pair)
+    return pair  # type: ignore[return-value]
+
+
+def motor_inertias(motors: Sequence[Any]) -> tuple[float, float]:
+    """The motors' own rotor inertias (kg*m^2; 0 for ideal drives and free rotors)."""
+    return tuple(float(getattr(m, "inertia", 0.0)) for m in motors)  # type: ignore[return-value]
+
+
+def with_motor_inertia(params: Params, motors: Sequence[Any]) -> Params:
+    """``params`` with each motor's rotor inertia added to its EB's jo_i.
+
+    The motor rotor sits on the EB's shaft and turns with it, relative to the IB, as the EB
+    does: its kinetic energy is that of an extra moment of inertia about the EB's centroid
+    axis, so it enters the equations exactly as jo_i (Eq. 5).  This is what the simulator
+    integrates.
+    """
+    j1, j2 = motor_inertias(motors)
+    if j1 == 0.0 and j2 == 0.0:
+        return params
+    return params.replace(jo1=params.jo1 + j1, jo2=params.jo2 + j2)
+
+
+@dataclass(frozen=True)
+class MotorStability:
+    """Small-signal stability of one motor driving its rotor at the operating point.
+
+    The rotor is a rigid inertia J = Jo_i + motor rotor inertia under the load torque
+    T_load(omega) of :func:`load_torques` (slope by central difference).  Kloss motor:
+    one eigenvalue (dT/d omega - dT_load/d omega) / J.  d-q motor: the five eigenvalues
+    of :meth:`vibrosync.motors.DQMotor.electromechanical_eigenvalues`.  ``hunting``: an
+    eigenvalue with a positive real part (a self-excited speed oscillation of the motor,
+    or, for a Kloss motor, the Sommerfeld capture of a load falling faster with speed than
+    the motor's torque).  The body dynamics are left out: a check of the motor sizing.
+    """
+
+    rotor: int  #: 1 or 2
+    omega: float  #: operating speed, rad/s
+    inertia: float  #: J, kg*m^2
+    eigenvalues: tuple[complex, ...]  #: 1/s
+    max_real: float  #: largest real part, 1/s
+    hunting: bool
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "rotor": self.rotor, "omega": self.omega, "inertia": self.inertia,
+            "max_real": self.max_real, "hunting": self.hunting,
+            "eigenvalues": [[e.real, e.imag] for e in self.eigenvalues],
+        }
+
+
+def motor_stability(params: Params, motors: Sequence[Any]) -> tuple[MotorStability, ...]:
+    """:class:`MotorStability` of every Kloss or d-q motor of the pair (others skipped).
+
+    A motor without a stable operating point under the load (breakdown torque below it)
+    gets omega = nan, no eigenvalues, max_real = inf and hunting = True: it cannot run.
+    """
+    inertia = (float(params.Jo1), float(params.Jo2))
+    out = []
+    for i, m in enumerate(motors):
+        if int(m.kind) not in (1, 2):
+            continue
+        J = inertia[i] + float(m.inertia)
+        try:
+            w = float(_motors.operating_point(m, lambda v, i=i: _rotor_load(params, i, v)).omega)
+        except _motors.MotorParameterError:
+            out.append(MotorStability(i + 1, math.nan, J, (), math.inf, True))
+            continue
+        h = 1e-4 * w
+        slope = (_rotor_load(params, i, w + h) - _rotor_load(params, i, w - h)) / (2 * h)
+        if int(m.kind) == 1:
+            ev = np.array([(float(m.torque_slope(w)) - slope) / J], dtype=complex)
+        else:
+            ev = m.electromechanical_eigenvalues(w, J, load_slope=slope)
+        mr = float(np.max(ev.real))
+        out.append(MotorStability(i + 1, w, J, tuple(complex(e) for e in ev), mr, mr > 0.0))
+    return tuple(out)
 
 
 def resolve_motors(params: Params, motors: Any) -> tuple[Any, Any]:
@@ -354,11 +545,23 @@ class LockResult:
 
     Criterion: theta(t) is first averaged over one fundamental period 2 pi / phi1'
     (a moving mean; the within-period ripple of a locked state, which can exceed a radian
-    with light rotors, is not a drift); then theta = c + drift t is fitted by least
-    squares; locked when |drift| < drift_tol and max |theta - fit| (``swing``) <
-    swing_tol.  theta (rad, in [0, 2 pi)) is the circular mean of theta over the window
-    when locked, else None; drift in rad/s.  A drift slower than drift_tol cannot be told
-    from a lock in a finite window.
+    with light rotors and d-q motors, is not a drift); then theta = c + drift t is fitted
+    by least squares, and ``swing`` = max |theta - fit|.  ``state``:
+
+    * "locked": |drift| < drift_tol (:data:`LOCK_DRIFT_TOL`) and swing < swing_tol;
+    * "settling": swing < swing_tol and drift_tol <= |drift| < slip_tol
+      (:data:`DRIFT_TOL`): the phase is bounded over the window but still moves;
+    * "drifting": |drift| >= slip_tol or swing >= swing_tol (phase slips).
+
+    ``locked`` is state == "locked".  theta (rad, in [0, 2 pi)) is the circular mean of
+    the period-averaged theta when locked, else None; ``theta_mean`` is that mean in every
+    state.  For a settling phase, the drifts of the two halves of the window give the
+    relaxation time of an exponential approach, tau = dt / ln(d1/d2) (when the motion
+    slows down), and ``t_needed`` = t1 + tau ln(|d2| / drift_tol), the run length after
+    which the drift would fall below drift_tol; both None when the motion does not slow
+    down within the window, or when its second half already drifts less than drift_tol
+    (a turning point cannot be told from the end of an approach).  A drift slower than
+    drift_tol cannot be told from a lock in a finite window.
     """
 
     locked: bool
@@ -368,6 +571,10 @@ class LockResult:
     t0: float
     t1: float
     criterion: str
+    state: str = "locked"
+    theta_mean: float | None = None
+    relaxation_time: float | None = None
+    t_needed: float | None = None
 
 
 def _period_mean(
@@ -390,6 +597,15 @@ def _period_mean(
     return (tc[k:] - tc[:-k]) / k, mean
 
 
+def _linear_fit(t: np.ndarray, th: np.ndarray) -> tuple[float, float]:
+    """(slope, max |residual|) of the least-squares line through (t, th)."""
+    tc = t - t.mean()
+    den = float(np.dot(tc, tc))
+    drift = float(np.dot(tc, th - th.mean()) / den) if den > 0 else 0.0
+    swing = float(np.max(np.abs(th - th.mean() - drift * tc))) if th.size else 0.0
+    return drift, swing
+
+
 @dataclass(frozen=True)
 class SimulatedAmplitudes:
     """Largest |coordinate| over a window (Section 4.2 definition): m for x, y; rad for psi."""
@@ -402,6 +618,16 @@ class SimulatedAmplitudes:
     Psi2: float
     t0: float
     t1: float
+
+
+#: Per-window keys of :meth:`SimulationResult.summary` (each with _before and _after).
+_SUMMARY_WINDOW_KEYS = ("speeds", "locked", "state", "theta", "drift", "relaxation_time",
+                        "t_needed", "speed_min", "speed_swing", "hunting")
+
+
+def _wrap_pi(a: float) -> float:
+    """Angle wrapped to [-pi, pi), rad."""
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
 @dataclass(frozen=True, eq=False)
@@ -467,24 +693,38 @@ class SimulationResult:
         )
 
     def lock(
-        self, t0: float, t1: float, *, drift_tol: float = DRIFT_TOL, swing_tol: float = SWING_TOL
+        self, t0: float, t1: float, *, drift_tol: float = LOCK_DRIFT_TOL,
+        swing_tol: float = SWING_TOL, slip_tol: float = DRIFT_TOL,
     ) -> LockResult:
         """Lock detection on theta = n phi1 - phi2 over [t0, t1] (criterion: LockResult)."""
         w = self._window(t0, t1)
         t, th = _period_mean(w["t"].values, w["theta"].values, w["dphi1"].values)
-        tc = t - t.mean()
-        drift = float(np.dot(tc, th - th.mean()) / np.dot(tc, tc))
-        fit = th.mean() + drift * tc
-        swing = float(np.max(np.abs(th - fit)))
-        locked = abs(drift) < drift_tol and swing < swing_tol
-        theta = None
-        if locked:
-            theta = float(np.arctan2(np.mean(np.sin(th)), np.mean(np.cos(th))) % (2 * np.pi))
+        drift, swing = _linear_fit(t, th)
+        if swing >= swing_tol or abs(drift) >= max(slip_tol, drift_tol):
+            state = "drifting"
+        elif abs(drift) < drift_tol:
+            state = "locked"
+        else:
+            state = "settling"
+        theta_mean = float(np.arctan2(np.mean(np.sin(th)), np.mean(np.cos(th))) % (2 * np.pi))
+        tau = t_needed = None
+        if state == "settling" and t.size >= 8:
+            half = t.size // 2
+            d1, _ = _linear_fit(t[:half], th[:half])
+            d2, _ = _linear_fit(t[half:], th[half:])
+            if d1 * d2 > 0 and drift_tol <= abs(d2) < abs(d1):
+                dt = float(np.mean(t[half:]) - np.mean(t[:half]))
+                tau = dt / math.log(d1 / d2)
+                t_needed = float(t1) + tau * math.log(abs(d2) / drift_tol)
         crit = (
             f"linear fit of the period-averaged theta over [{t0:g}, {t1:g}] s: locked if "
-            f"|drift| < {drift_tol:g} rad/s and max |theta - fit| < {swing_tol:g} rad"
+            f"|drift| < {drift_tol:g} rad/s and max |theta - fit| < {swing_tol:g} rad; "
+            f"drifting if |drift| >= {slip_tol:g} rad/s or the swing is larger; else settling"
         )
-        return LockResult(bool(locked), theta, drift, swing, float(t0), float(t1), crit)
+        return LockResult(
+            state == "locked", theta_mean if state == "locked" else None, drift, swing,
+            float(t0), float(t1), crit, state, theta_mean, tau, t_needed,
+        )
 
     def amplitudes(self, t0: float, t1: float) -> SimulatedAmplitudes:
         """Largest |x|, |y|, |psi| of both bodies over [t0, t1] (Section 4.2)."""
@@ -517,32 +757,77 @@ class SimulationResult:
             after = (t_req / 2, t_req)
         return before, after
 
-    def summary(self) -> dict[str, Any]:
-        """JSON-able digest: speeds, lock, theta, drift before/after the first kick.
+    def speed_indicators(self, t0: float, t1: float) -> dict[str, list[Any]]:
+        """Minimum speed and peak-to-peak speed swing of each rotor over [t0, t1], rad/s.
 
-        Keys: speeds_before, speeds_after ([EB1, EB2], rad/s), locked_before,
-        locked_after, theta_before, theta_after (rad in [0, 2 pi) or None when not
-        locked), drift_before, drift_after (rad/s), wall_s, n_rhs, n_steps.  A window the
-        run did not reach (failed run) gives None values.
+        Keys ``speed_min`` and ``speed_swing`` ([EB1, EB2]), and ``hunting`` ([bool,
+        bool]: swing above :data:`HUNTING_SWING` times the mean speed).  A dip below zero
+        or a large swing is reported here, not as a stall (module docstring).
+        """
+        w = self._window(t0, t1)
+        mins, swings, hunting = [], [], []
+        for v in ("dphi1", "dphi2"):
+            x = w[v].values
+            mean = float(np.mean(x))
+            mins.append(float(np.min(x)))
+            swings.append(float(np.max(x) - np.min(x)))
+            hunting.append(bool(swings[-1] > HUNTING_SWING * abs(mean)))
+        return {"speed_min": mins, "speed_swing": swings, "hunting": hunting}
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-able digest: speeds, lock state, theta, drift before/after the first kick.
+
+        Keys, each for the windows "before" and "after" (:meth:`windows`):
+        ``speeds_*`` (mean [EB1, EB2], rad/s); ``locked_*``; ``state_*`` ("locked",
+        "settling", "drifting" of :class:`LockResult`, or "moved": locked before the kick
+        and again after it, but more than :data:`RETURN_TOL` away from the phase before
+        it, so the kick moved the phase and nothing brought it back within the run);
+        ``theta_*`` (rad in [0, 2 pi), None unless locked); ``drift_*`` (rad/s);
+        ``relaxation_time_*`` and ``t_needed_*`` (s, of a settling phase, else None: the
+        estimated time constant and the run length needed to decide); ``speed_min_*``,
+        ``speed_swing_*`` (rad/s) and ``hunting_*`` (:meth:`speed_indicators`); then
+        ``returned`` (a kick was applied, both windows locked and the phase came back
+        within RETURN_TOL; None when not applicable), ``wall_s``, ``n_rhs``, ``n_steps``.
+        ``locked_after`` is False when the state is "moved".  A window the run did not
+        reach (failed run) gives None values.
         """
         out: dict[str, Any] = {}
+        locks: dict[str, LockResult | None] = {}
         for label, (t0, t1) in zip(("before", "after"), self.windows(), strict=True):
             try:
                 sp = self.mean_speeds(t0, t1)
                 lk = self.lock(t0, t1)
+                ind = self.speed_indicators(t0, t1)
             except ValueError:
-                out[f"speeds_{label}"] = None
-                out[f"locked_{label}"] = None
-                out[f"theta_{label}"] = None
-                out[f"drift_{label}"] = None
+                locks[label] = None
+                for k in _SUMMARY_WINDOW_KEYS:
+                    out[f"{k}_{label}"] = None
                 continue
+            locks[label] = lk
             out[f"speeds_{label}"] = [float(sp[0]), float(sp[1])]
             out[f"locked_{label}"] = bool(lk.locked)
+            out[f"state_{label}"] = lk.state
             out[f"theta_{label}"] = lk.theta
             out[f"drift_{label}"] = float(lk.drift)
-        keys = ("speeds_before", "speeds_after", "locked_before", "locked_after",
-                "theta_before", "theta_after", "drift_before", "drift_after")
-        digest = {k: out[k] for k in keys}
+            out[f"relaxation_time_{label}"] = lk.relaxation_time
+            out[f"t_needed_{label}"] = lk.t_needed
+            out[f"speed_min_{label}"] = ind["speed_min"]
+            out[f"speed_swing_{label}"] = ind["speed_swing"]
+            out[f"hunting_{label}"] = ind["hunting"]
+        before, after = locks["before"], locks["after"]
+        returned = None
+        if self.events and before is not None and after is not None and before.locked:
+            returned = False
+            if after.locked:
+                gap = abs(_wrap_pi(float(after.theta) - float(before.theta)))
+                returned = bool(gap <= RETURN_TOL)
+                if not returned:
+                    out["state_after"] = "moved"
+                    out["locked_after"] = False
+                    out["theta_after"] = None
+        digest = {f"{k}_{label}": out[f"{k}_{label}"] for label in ("before", "after")
+                  for k in _SUMMARY_WINDOW_KEYS}
+        digest["returned"] = returned
         digest["wall_s"] = float(self.stats.wall_s)
         digest["n_rhs"] = int(self.stats.n_rhs)
         digest["n_steps"] = int(self.stats.n_steps)
@@ -618,17 +903,27 @@ def _positive(name: str, value: Any, unit: str) -> float:
     return v
 
 
-def operating_speeds(params: Params, motors: tuple[Any, Any]) -> tuple[float, float]:
+def operating_speeds(
+    params: Params, motors: tuple[Any, Any], *, overloaded: str = "raise"
+) -> tuple[float, float]:
     """Steady speeds (rad/s) of the rotors: where each motor's steady torque equals the
     closed-form load of :func:`load_torques` at that speed (ideal drive: its speed; free
-    rotor: wm, n wm)."""
+    rotor: wm, n wm).  A motor whose breakdown torque is below the load has no such
+    point: ``overloaded="raise"`` raises MotorParameterError, ``"nominal"`` uses wm or
+    n wm for it (the run then shows what the motor does)."""
     out = []
     for i, m in enumerate(motors):
         nominal = float(params.wm) if i == 0 else float(params.n * params.wm)
         if int(m.kind) == 0:
             out.append(float(m.speed))
         elif int(m.kind) in (1, 2):
-            op = _motors.operating_point(m, lambda w, i=i: _rotor_load(params, i, w))
+            try:
+                op = _motors.operating_point(m, lambda w, i=i: _rotor_load(params, i, w))
+            except _motors.MotorParameterError:
+                if overloaded != "nominal":
+                    raise
+                out.append(nominal)
+                continue
             out.append(float(op.omega))
         else:
             out.append(nominal)
@@ -651,7 +946,7 @@ def _initial_state(
             speeds = tuple(float(m.speed) if int(m.kind) == 0 else 0.0 for m in motors)
             y[14], y[15] = speeds
         else:
-            speeds = operating_speeds(params, motors)
+            speeds = operating_speeds(params, motors, overloaded="nominal")
             if mode == "spin":
                 y[14], y[15] = speeds
             else:
@@ -767,7 +1062,8 @@ def simulate(
     n_states = [int(m.n_states) for m in pair]
     n = N_MECH + sum(n_states)
     y0 = _initial_state(params, pair, initial_state, n, mount)
-    P = pack_params(params, exact_rotation=exact_rotation, mount=mount)
+    machine = with_motor_inertia(params, pair)  # the rotors carry the motors' own rotors
+    P = pack_params(machine, exact_rotation=exact_rotation, mount=mount)
 
     m_out = int(math.floor(t_end / sample_dt + 1e-9)) + 1
     t_out = np.arange(m_out) * sample_dt
@@ -778,7 +1074,7 @@ def simulate(
 
     run = _run_compiled if backend == "compiled" else _run_scipy
     status, t_fail, k_out, stats, message = run(
-        params, P, pair, n_states, y0, t_end, kicks, t_out, out, rtol, atol, max_step,
+        machine, P, pair, n_states, y0, t_end, kicks, t_out, out, rtol, atol, max_step,
         exact_rotation, mount, progress,
     )
     data = _dataset(params, pair, n_states, t_out[:k_out], out[:k_out])
@@ -786,6 +1082,7 @@ def simulate(
         "backend": backend, "rtol": rtol, "atol": atol, "exact_rotation": bool(exact_rotation),
         "mount": mount, "sample_dt": sample_dt, "t_end": t_end,
         "max_step": None if math.isinf(max_step) else max_step,
+        "motor_inertia": list(motor_inertias(pair)),
     }
     return SimulationResult(
         data=data, stats=stats, status=status, message=message, t_fail=t_fail, params=params,
@@ -794,22 +1091,49 @@ def simulate(
 
 
 def _limits(pair: tuple[Any, Any]) -> np.ndarray:
+    """[max displacement, max swing, stall window 1 (s), threshold 1 (rad/s), window 2,
+    threshold 2]: the health limits of :mod:`vibrosync._dop853` (window 0: no check)."""
     lim = np.zeros(6)
     lim[0] = MAX_DISPLACEMENT
     lim[1] = MAX_SWING
     for i, m in enumerate(pair):
         if int(m.kind) in (1, 2):
             ws = float(m.synchronous_speed)
-            lim[2 + 2 * i] = STALL_ARM * ws
+            lim[2 + 2 * i] = STALL_PERIODS * 2.0 * math.pi / ws
             lim[3 + 2 * i] = STALL_BELOW * ws
     return lim
+
+
+def _stall_scan(t: np.ndarray, phi: np.ndarray, window: float, threshold: float,
+                t_start: float) -> tuple[int, float] | None:
+    """The stall rule of :func:`_limits` applied to samples (the SciPy backend).
+
+    Windows start at t_start and close at the first sample at least ``window`` later;
+    returns (index of the closing sample, start time of the window) of the first window
+    whose mean speed (phase advance / elapsed time) is below ``threshold``, else None.
+    """
+    if window <= 0.0 or t.size == 0:
+        return None
+    k0 = int(np.searchsorted(t, t_start - 1e-12))
+    if k0 >= t.size:
+        return None
+    t0, p0 = float(t[k0]), float(phi[k0])
+    while True:
+        k = int(np.searchsorted(t, t0 + window - 1e-12))
+        if k >= t.size:
+            return None
+        mean = (float(phi[k]) - p0) / (float(t[k]) - t0)
+        if mean < threshold:
+            return k, t0
+        t0, p0 = float(t[k]), float(phi[k])
 
 
 _FAIL_TEXT = {
     1: "non-finite state or derivative (component {j})",
     2: "body coordinate {name} beyond the limit (|x|, |y| > {lim0} m or |psi| > {lim1} rad)",
     3: "step size collapsed below round-off (the solution blows up or the system is stiff)",
-    4: "motor {rotor} stalled: rotor speed below {pct} % of synchronous",
+    4: "motor {rotor} stalled: mean rotor speed over {periods:g} synchronous periods below "
+       "{pct} % of synchronous",
     5: "step budget of {max_steps} steps exhausted",
 }
 
@@ -819,7 +1143,7 @@ def _fail_message(code: int, j: int, n: int) -> str:
     return _FAIL_TEXT[code].format(
         j=names[j] if 0 <= j < len(names) else j, name=names[j] if 0 <= j < len(names) else j,
         lim0=MAX_DISPLACEMENT, lim1=MAX_SWING, rotor=j - 13, pct=int(STALL_BELOW * 100),
-        max_steps=MAX_STEPS,
+        max_steps=MAX_STEPS, periods=STALL_PERIODS,
     )
 
 
@@ -832,7 +1156,7 @@ def _run_compiled(params, P, pair, n_states, y0, t_end, kicks, t_out, out, rtol,
     mp1 = np.ascontiguousarray(pair[0].pack(), dtype=np.float64)
     mp2 = np.ascontiguousarray(pair[1].pack(), dtype=np.float64)
     lim = _limits(pair)
-    armed = np.zeros(2, dtype=np.int64)
+    window = np.array([0.0, y0[6], 0.0, y0[7]])
     stats = np.zeros(5, dtype=np.int64)
     ctrl = np.zeros(2)
     y = y0.copy()
@@ -846,7 +1170,7 @@ def _run_compiled(params, P, pair, n_states, y0, t_end, kicks, t_out, out, rtol,
     # no step (t1 = t0) on scratch copies
     _dop853.integrate(
         _dop853.SYSTEM_MACHINE, y.copy(), 0.0, 0.0, 0.0, P, kinds, mp1, mp2, rtol, atol,
-        np.zeros(2), max_step, 0.0, t_out[:0], out[:0], 0, lim, armed.copy(), 1,
+        np.zeros(2), max_step, 0.0, t_out[:0], out[:0], 0, lim, window.copy(), 1,
         np.zeros(5, dtype=np.int64),
     )
     for seg, t1 in enumerate(bounds):
@@ -856,7 +1180,7 @@ def _run_compiled(params, P, pair, n_states, y0, t_end, kicks, t_out, out, rtol,
             tic = time.perf_counter()
             status, t, k_out = _dop853.integrate(
                 _dop853.SYSTEM_MACHINE, y, t, t1, t_pause, P, kinds, mp1, mp2, rtol, atol, ctrl,
-                max_step, 0.0, t_out, out, k_out, lim, armed, MAX_STEPS, stats,
+                max_step, 0.0, t_out, out, k_out, lim, window, MAX_STEPS, stats,
             )
             wall += time.perf_counter() - tic
             if progress is not None:
@@ -867,12 +1191,21 @@ def _run_compiled(params, P, pair, n_states, y0, t_end, kicks, t_out, out, rtol,
             break
         if seg < len(kicks):
             y[:] = _apply_kick(kicks[seg], y, params, pair, exact_rotation, mount)
+            window[:] = (t, y[6], t, y[7])  # stall windows restart at a kick
     st = SolverStats(int(stats[0]), int(stats[1]), int(stats[2]), int(stats[3]), wall,
                      "compiled", n_seg)
     if status == 0:
         return "ok", None, k_out, st, ""
-    msg = _fail_message(status, int(stats[4]), y.size) + f" at t = {t:.6g} s"
-    return _STATUS[status], float(t), k_out, st, msg
+    j = int(stats[4])
+    msg = _fail_message(status, j, y.size)
+    if status == 4:
+        i = j - 14
+        t_began = float(window[2 * i])
+        mean = (y[6 + i] - window[2 * i + 1]) / (t - t_began)
+        msg += (f": {mean:.4g} rad/s from t = {t_began:.6g} s to {t:.6g} s "
+                f"(threshold {lim[3 + 2 * i]:.4g} rad/s)")
+        return "stalled", t_began, k_out, st, msg
+    return _STATUS[status], float(t), k_out, st, msg + f" at t = {t:.6g} s"
 
 
 def _run_scipy(params, P, pair, n_states, y0, t_end, kicks, t_out, out, rtol, atol,
@@ -953,8 +1286,37 @@ def _run_scipy(params, P, pair, n_states, y0, t_end, kicks, t_out, out, rtol, at
         bad = np.zeros(k_out, dtype=bool)
         bad |= np.any(np.abs(out[:k_out, [0, 1, 3, 4]]) > lim[0], axis=1)
         bad |= np.any(np.abs(out[:k_out, [2, 5]]) > lim[1], axis=1)
-        if bad.any():
-            k = int(np.argmax(bad))
+        k_bad = int(np.argmax(bad)) if bad.any() else k_out
+        # the stall rule on the samples, window by window, restarting at each kick
+        stall: tuple[int, float, int] | None = None
+        starts = [0.0] + [k.t for k in kicks]
+        ends = [k.t for k in kicks] + [t_end]
+        ts = t_out[:k_out]
+        for i in range(2):
+            for a, b in zip(starts, ends, strict=True):
+                # a sample at a kick time holds the state before the kick: segment
+                # [0, b] first, then (a, b]
+                lo = int(np.searchsorted(ts, a, side="right" if a > 0.0 else "left"))
+                hi = int(np.searchsorted(ts, b + 1e-12, side="right"))
+                hit = _stall_scan(ts[lo:hi], out[lo:hi, 6 + i], lim[2 + 2 * i],
+                                  lim[3 + 2 * i], a)
+                if hit is not None:
+                    k = lo + hit[0]
+                    if stall is None or k < stall[0]:
+                        stall = (k, hit[1], i)
+                    break
+        if stall is not None and stall[0] < k_bad:
+            k, t_began, i = stall
+            t_det = float(t_out[k])
+            mean = (out[k, 6 + i] - np.interp(t_began, t_out[:k_out], out[:k_out, 6 + i])) / (
+                t_det - t_began)
+            status, t_fail = "stalled", t_began
+            msg = _fail_message(4, 14 + i, n) + (
+                f": {mean:.4g} rad/s from t = {t_began:.6g} s to {t_det:.6g} s "
+                f"(threshold {lim[3 + 2 * i]:.4g} rad/s)")
+            k_out = k + 1
+        elif bad.any():
+            k = k_bad
             status, t_fail = "diverged", float(t_out[k])
             msg = _fail_message(2, 0, n) + f" at t = {t_fail:.6g} s"
             k_out = k
