@@ -557,8 +557,8 @@ class LockResult:
     the period-averaged theta when locked, else None; ``theta_mean`` is that mean in every
     state.  For a settling phase, the drifts of the two halves of the window give the
     relaxation time of an exponential approach, tau = dt / ln(d1/d2) (when the motion
-    slows down), and ``t_needed`` = t1 + tau ln(|d2| / drift_tol), the run length after
-    which the drift would fall below drift_tol; both None when the motion does not slow
+    slows down), and ``t_needed`` = t2 + tau ln(|d2| / drift_tol) (t2 the centre of the
+    second half), the run length after which the drift would fall below drift_tol; both None when the motion does not slow
     down within the window, or when its second half already drifts less than drift_tol
     (a turning point cannot be told from the end of an approach).  A drift slower than
     drift_tol cannot be told from a lock in a finite window.
@@ -595,6 +595,21 @@ def _period_mean(
     mean = (c[k:] - c[:-k]) / k  # mean of theta[j : j + k]
     tc = np.cumsum(np.concatenate(([0.0], t)))
     return (tc[k:] - tc[:-k]) / k, mean
+
+
+def _relaxation(d1: float, d2: float, dt: float, t2: float,
+                drift_tol: float) -> tuple[float | None, float | None]:
+    """(tau, t_needed) of an exponential approach whose drift falls from d1 to d2 over dt.
+
+    d1, d2 are the drifts of two fits centred dt apart, the second at t2.  tau = dt /
+    ln(d1/d2); t_needed = t2 + tau ln(|d2| / drift_tol), the time the drift reaches
+    drift_tol, when the phase keeps its direction, slows down and still drifts faster
+    than drift_tol; else (None, None).
+    """
+    if d1 * d2 > 0 and drift_tol <= abs(d2) < abs(d1):
+        tau = dt / math.log(d1 / d2)
+        return tau, t2 + tau * math.log(abs(d2) / drift_tol)
+    return None, None
 
 
 def _linear_fit(t: np.ndarray, th: np.ndarray) -> tuple[float, float]:
@@ -712,10 +727,8 @@ class SimulationResult:
             half = t.size // 2
             d1, _ = _linear_fit(t[:half], th[:half])
             d2, _ = _linear_fit(t[half:], th[half:])
-            if d1 * d2 > 0 and drift_tol <= abs(d2) < abs(d1):
-                dt = float(np.mean(t[half:]) - np.mean(t[:half]))
-                tau = dt / math.log(d1 / d2)
-                t_needed = float(t1) + tau * math.log(abs(d2) / drift_tol)
+            t2 = float(np.mean(t[half:]))
+            tau, t_needed = _relaxation(d1, d2, t2 - float(np.mean(t[:half])), t2, drift_tol)
         crit = (
             f"linear fit of the period-averaged theta over [{t0:g}, {t1:g}] s: locked if "
             f"|drift| < {drift_tol:g} rad/s and max |theta - fit| < {swing_tol:g} rad; "
@@ -779,15 +792,18 @@ class SimulationResult:
 
         Keys, each for the windows "before" and "after" (:meth:`windows`):
         ``speeds_*`` (mean [EB1, EB2], rad/s); ``locked_*``; ``state_*`` ("locked",
-        "settling", "drifting" of :class:`LockResult`, or "moved": locked before the kick
-        and again after it, but more than :data:`RETURN_TOL` away from the phase before
+        "settling", "drifting" of :class:`LockResult`, or "moved": bounded before the kick
+        and locked after it, but more than :data:`RETURN_TOL` away from the phase before
         it, so the kick moved the phase and nothing brought it back within the run);
         ``theta_*`` (rad in [0, 2 pi), None unless locked); ``drift_*`` (rad/s);
         ``relaxation_time_*`` and ``t_needed_*`` (s, of a settling phase, else None: the
         estimated time constant and the run length needed to decide); ``speed_min_*``,
         ``speed_swing_*`` (rad/s) and ``hunting_*`` (:meth:`speed_indicators`); then
-        ``returned`` (a kick was applied, both windows locked and the phase came back
-        within RETURN_TOL; None when not applicable), ``wall_s``, ``n_rhs``, ``n_steps``.
+        ``returned`` (a kick was applied to a bounded phase, locked or settling before it,
+        and the phase is locked after it within RETURN_TOL of its mean before it; None
+        when the phase was drifting before the kick or there was none), ``wall_s``,
+        ``n_rhs``, ``n_steps``.  For a settling window the relaxation time comes from the
+        drifts of it and of the window of the same length before it (same segment).
         ``locked_after`` is False when the state is "moved".  A window the run did not
         reach (failed run) gives None values.
         """
@@ -804,6 +820,16 @@ class SimulationResult:
                     out[f"{k}_{label}"] = None
                 continue
             locks[label] = lk
+            if lk.state == "settling":
+                # the drift of the window before this one (same length, same segment)
+                # measures the relaxation better than the halves of one window
+                start = ([0.0] + [k.t for k in self.events if k.t <= t0])[-1]
+                if t0 - (t1 - t0) >= start - 1e-9:
+                    prev = self.lock(t0 - (t1 - t0), t0)
+                    tau, need = _relaxation(prev.drift, lk.drift, t1 - t0, 0.5 * (t0 + t1),
+                                            LOCK_DRIFT_TOL)
+                    if tau is not None:
+                        lk = dataclasses.replace(lk, relaxation_time=tau, t_needed=need)
             out[f"speeds_{label}"] = [float(sp[0]), float(sp[1])]
             out[f"locked_{label}"] = bool(lk.locked)
             out[f"state_{label}"] = lk.state
@@ -816,10 +842,12 @@ class SimulationResult:
             out[f"hunting_{label}"] = ind["hunting"]
         before, after = locks["before"], locks["after"]
         returned = None
-        if self.events and before is not None and after is not None and before.locked:
+        if (self.events and before is not None and after is not None
+                and before.state in ("locked", "settling")):
+            # the phase before the kick was bounded: a lock after it must be back there
             returned = False
             if after.locked:
-                gap = abs(_wrap_pi(float(after.theta) - float(before.theta)))
+                gap = abs(_wrap_pi(float(after.theta) - float(before.theta_mean)))
                 returned = bool(gap <= RETURN_TOL)
                 if not returned:
                     out["state_after"] = "moved"
