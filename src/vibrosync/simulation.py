@@ -559,9 +559,10 @@ class LockResult:
     relaxation time of an exponential approach, tau = dt / ln(d1/d2) (when the motion
     slows down), and ``t_needed`` = t2 + tau ln(|d2| / drift_tol) (t2 the centre of the
     second half), the run length after which the drift would fall below drift_tol; both
-    None when the motion does not slow down within the window, or when its second half already drifts less than drift_tol
-    (a turning point cannot be told from the end of an approach).  A drift slower than
-    drift_tol cannot be told from a lock in a finite window.
+    None when the motion does not slow down within the window, or when its second half
+    already drifts less than drift_tol (a turning point cannot be told from the end of an
+    approach).  A drift slower than drift_tol cannot be told from a lock in a finite
+    window.
     """
 
     locked: bool
