@@ -1,4 +1,4 @@
-"""Tests of vibrosync.simulation and the compiled DOP853 (vibrosync._dop853).
+"""Tests of vibrosync.simulation and the compiled DOP853 (vibrosync.integrate.dop853).
 
 Paper: Hou et al., Machines 2025, 13, 534, Section 7 (Fig. 8, Fig. 9): steady speeds
 49.23 and 147.69 rad/s, perturbation pi/2 on EB2 at t = 20 s.
@@ -12,9 +12,9 @@ import math
 import numpy as np
 import pytest
 
-from vibrosync import _dop853
 from vibrosync import dynamics as dyn
 from vibrosync import simulation as S
+from vibrosync.integrate import dop853 as _dop853
 from vibrosync.motors import IdealDrive, table2_motors
 from vibrosync.params import ParameterError, preset
 
@@ -297,17 +297,17 @@ def test_stale_compiled_cache_is_dropped(tmp_path, monkeypatch):
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
     sub = tmp_path / "some" / "dir"
     sub.mkdir(parents=True)
-    stale = [sub / "_dop853.integrate-200.py311.nbi", sub / "dynamics.machine_rhs-9.py311.1.nbc"]
+    stale = [sub / "dop853.integrate-200.py311.nbi", sub / "dynamics.machine_rhs-9.py311.1.nbc"]
     other = sub / "motors.motor_torque-600.py311.nbi"
     for f in (*stale, other):
         f.write_text("x")
     (tmp_path / "vibrosync-simulator.stamp").write_text("an older source")
-    _dop853._invalidate_stale_cache()
+    _dop853._drop_stale_cache()
     assert not any(f.exists() for f in stale) and other.exists()
     stamp = (tmp_path / "vibrosync-simulator.stamp").read_text()
     # unchanged sources: nothing is removed the second time
     stale[0].write_text("x")
-    _dop853._invalidate_stale_cache()
+    _dop853._drop_stale_cache()
     assert stale[0].exists() and (tmp_path / "vibrosync-simulator.stamp").read_text() == stamp
 
 

@@ -88,9 +88,10 @@ from typing import Any
 import numba
 import numpy as np
 from scipy import optimize
-from scipy.integrate._ivp import dop853_coefficients as _co
 
-from vibrosync.dynamics import N_MECH, Mount, machine_rhs, pack_params
+from vibrosync.dynamics import IDX_PHI, N_MECH, Mount, machine_rhs, pack_params
+from vibrosync.integrate.kernel import combine, stage_state
+from vibrosync.integrate.tableau import DOP853 as _TAB
 from vibrosync.motors import DQMotor, IdealDrive, KlossMotor, operating_point, with_supply_frequency
 from vibrosync.params import ParameterError, Params
 
@@ -132,10 +133,10 @@ WARMUP_PERIODS = 8
 #: the larger rotor inertia Jo_i.
 HOMOTOPY_INERTIA = 100.0
 
-# Butcher tableau of DOP853 (the 12 stages of the 8th-order solution).
-_A = np.ascontiguousarray(_co.A[:12, :12], dtype=np.float64)
-_B = np.ascontiguousarray(_co.B, dtype=np.float64)
-_C = np.ascontiguousarray(_co.C[:12], dtype=np.float64)
+# The DOP853 tableau (vibrosync.integrate.tableau): the 12 stages of the 8th-order solution.
+_A = np.ascontiguousarray(_TAB.A[:12, :12])
+_B = np.ascontiguousarray(_TAB.B)
+_C = np.ascontiguousarray(_TAB.C[:12])
 
 _BODY = np.array([0, 1, 2, 3, 4, 5, 8, 9, 10, 11, 12, 13])  # body states in y
 
@@ -167,20 +168,12 @@ def _flow(y0, T, nsteps, P, kinds, mp1, mp2, A, B, C, nn, mean_te):  # pragma: n
     for k in range(nsteps):
         t = k * h
         for s in range(12):
-            for j in range(n):
-                acc = 0.0
-                for m in range(s):
-                    acc += A[s, m] * K[m, j]
-                ytmp[j] = y[j] + h * acc
+            stage_state(s, h, y, K, A, ytmp)
             machine_rhs(t + C[s] * h, ytmp, P, kinds, mp1, mp2, K[s], te)
             q1 += B[s] * te[0]
             q2 += B[s] * te[1]
-            q3 += B[s] * (nn * ytmp[6] - ytmp[7])
-        for j in range(n):
-            acc = 0.0
-            for s in range(12):
-                acc += B[s] * K[s, j]
-            y[j] += h * acc
+            q3 += B[s] * (nn * ytmp[IDX_PHI] - ytmp[IDX_PHI + 1])
+        combine(h, y, K, B, 12, y)
     mean_te[0] = q1 / nsteps
     mean_te[1] = q2 / nsteps
     mean_te[2] = q3 / nsteps
@@ -239,7 +232,10 @@ class _Machine:
                  mount: Mount, steps: int) -> None:
         self.params = params
         self.n = _check_scalar_params(params)
+        from vibrosync.integrate.dop853 import refresh_cache
         from vibrosync.simulation import with_motor_inertia
+
+        refresh_cache()
 
         # the rotors carry the motors' own rotors, as in the simulator
         self.P = pack_params(with_motor_inertia(params, motors), exact_rotation=exact_rotation,

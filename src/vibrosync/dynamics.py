@@ -59,6 +59,10 @@ from vibrosync.params import ParameterError, Params
 __all__ = [
     "COORDINATES",
     "STATE_NAMES",
+    "IDX_DISPLACEMENTS",
+    "IDX_SWINGS",
+    "IDX_PHI",
+    "IDX_DPHI",
     "N_MECH",
     "KIND_FREE",
     "MOUNTS",
@@ -84,6 +88,13 @@ COORDINATES = ("x1", "y1", "psi1", "x2", "y2", "psi2", "phi1", "phi2")
 #: Names of the 16 mechanical state components [q, qdot].
 STATE_NAMES = COORDINATES + tuple("d" + c for c in COORDINATES)
 N_MECH = 16
+#: Named positions in the state vector [q, qdot, motor states] (compile-time constants of
+#: the compiled code): body displacements (m), body swings (rad), the rotor phases
+#: phi1, phi2 (rad) and speeds (rad/s) start at these indices.
+IDX_DISPLACEMENTS = tuple(STATE_NAMES.index(c) for c in ("x1", "y1", "x2", "y2"))
+IDX_SWINGS = tuple(STATE_NAMES.index(c) for c in ("psi1", "psi2"))
+IDX_PHI = STATE_NAMES.index("phi1")
+IDX_DPHI = STATE_NAMES.index("dphi1")
 
 #: Rotor driven by no torque at all (free rotor; used for energy checks).  Motor kinds 0
 #: (ideal drive), 1 (Kloss), 2 (d-q) are those of :mod:`vibrosync.motors`.

@@ -11,7 +11,8 @@ stable phase difference theta = n phi1 - phi2, amplitudes).
 Backends
 --------
 ``"compiled"`` (default): DOP853 written in Numba with the right-hand side inlined, a PI
-step-size controller and 7th-order dense output for the samples (:mod:`vibrosync._dop853`);
+step-size controller and 7th-order dense output for the samples
+(:mod:`vibrosync.integrate.dop853`);
 compiled once and cached on disk.  ``"scipy"``: ``scipy.integrate.solve_ivp(method=
 "DOP853")`` with the SymPy-derived equations evaluated by NumPy and ``np.linalg.solve``
 (slow; an independent cross-check of the hand-written right-hand side and the integrator).
@@ -69,6 +70,7 @@ import xarray as xr
 from vibrosync import motors as _motors
 from vibrosync.dynamics import (
     COORDINATES,
+    IDX_DPHI,
     KIND_FREE,
     N_MECH,
     STATE_NAMES,
@@ -77,6 +79,7 @@ from vibrosync.dynamics import (
     numpy_model,
     pack_params,
 )
+from vibrosync.integrate.status import Status
 from vibrosync.params import ParameterError, Params
 
 __all__ = [
@@ -153,7 +156,6 @@ HUNTING_SWING = 0.5
 #: Step budget of one run of the compiled backend.
 MAX_STEPS = 50_000_000
 
-_STATUS = {0: "ok", 1: "nonfinite", 2: "diverged", 3: "diverged", 4: "stalled", 5: "diverged"}
 
 
 class SimulationError(RuntimeError):
@@ -1121,7 +1123,8 @@ def simulate(
 
 def _limits(pair: tuple[Any, Any]) -> np.ndarray:
     """[max displacement, max swing, stall window 1 (s), threshold 1 (rad/s), window 2,
-    threshold 2]: the health limits of :mod:`vibrosync._dop853` (window 0: no check)."""
+    threshold 2]: the health limits of :mod:`vibrosync.integrate.dop853` (window 0: no
+    check)."""
     lim = np.zeros(6)
     lim[0] = MAX_DISPLACEMENT
     lim[1] = MAX_SWING
@@ -1157,19 +1160,11 @@ def _stall_scan(t: np.ndarray, phi: np.ndarray, window: float, threshold: float,
         t0, p0 = float(t[k]), float(phi[k])
 
 
-_FAIL_TEXT = {
-    1: "non-finite state or derivative (component {j})",
-    2: "body coordinate {name} beyond the limit (|x|, |y| > {lim0} m or |psi| > {lim1} rad)",
-    3: "step size collapsed below round-off (the solution blows up or the system is stiff)",
-    4: "motor {rotor} stalled: mean rotor speed over {periods:g} synchronous periods below "
-       "{pct} % of synchronous",
-    5: "step budget of {max_steps} steps exhausted",
-}
 
 
 def _fail_message(code: int, j: int, n: int) -> str:
     names = STATE_NAMES + tuple(f"motor_state{k}" for k in range(n - N_MECH))
-    return _FAIL_TEXT[code].format(
+    return Status(code).template.format(
         j=names[j] if 0 <= j < len(names) else j, name=names[j] if 0 <= j < len(names) else j,
         lim0=MAX_DISPLACEMENT, lim1=MAX_SWING, rotor=j - 13, pct=int(STALL_BELOW * 100),
         max_steps=MAX_STEPS, periods=STALL_PERIODS,
@@ -1178,7 +1173,9 @@ def _fail_message(code: int, j: int, n: int) -> str:
 
 def _run_compiled(params, P, pair, n_states, y0, t_end, kicks, t_out, out, rtol, atol,
                   max_step, exact_rotation, mount, progress):
-    from vibrosync import _dop853
+    from vibrosync.integrate import dop853 as _dop853
+
+    _dop853.refresh_cache()
 
     kinds = np.array([int(pair[0].kind), int(pair[1].kind), n_states[0], n_states[1]],
                      dtype=np.int64)
@@ -1227,14 +1224,14 @@ def _run_compiled(params, P, pair, n_states, y0, t_end, kicks, t_out, out, rtol,
         return "ok", None, k_out, st, ""
     j = int(stats[4])
     msg = _fail_message(status, j, y.size)
-    if status == 4:
+    if status == Status.STALLED:
         i = j - 14
         t_began = float(window[2 * i])
         mean = (y[6 + i] - window[2 * i + 1]) / (t - t_began)
         msg += (f": {mean:.4g} rad/s from t = {t_began:.6g} s to {t:.6g} s "
                 f"(threshold {lim[3 + 2 * i]:.4g} rad/s)")
         return "stalled", t_began, k_out, st, msg
-    return _STATUS[status], float(t), k_out, st, msg + f" at t = {t:.6g} s"
+    return Status(status).label, float(t), k_out, st, msg + f" at t = {t:.6g} s"
 
 
 def _run_scipy(params, P, pair, n_states, y0, t_end, kicks, t_out, out, rtol, atol,
@@ -1340,14 +1337,14 @@ def _run_scipy(params, P, pair, n_states, y0, t_end, kicks, t_out, out, rtol, at
             mean = (out[k, 6 + i] - np.interp(t_began, t_out[:k_out], out[:k_out, 6 + i])) / (
                 t_det - t_began)
             status, t_fail = "stalled", t_began
-            msg = _fail_message(4, 14 + i, n) + (
+            msg = _fail_message(Status.STALLED, IDX_DPHI + i, n) + (
                 f": {mean:.4g} rad/s from t = {t_began:.6g} s to {t_det:.6g} s "
                 f"(threshold {lim[3 + 2 * i]:.4g} rad/s)")
             k_out = k + 1
         elif bad.any():
             k = k_bad
             status, t_fail = "diverged", float(t_out[k])
-            msg = _fail_message(2, 0, n) + f" at t = {t_fail:.6g} s"
+            msg = _fail_message(Status.DIVERGED, 0, n) + f" at t = {t_fail:.6g} s"
             k_out = k
     stats = SolverStats(n_steps, n_rej, n_rhs, int(k_out), wall, "scipy", len(bounds))
     return status, t_fail, k_out, stats, msg

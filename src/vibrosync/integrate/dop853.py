@@ -1,15 +1,19 @@
-"""DOP853 written in Numba, with the machine's right-hand side inlined.
+"""Adaptive DOP853 stepper written in Numba, with the machine's right-hand side inlined.
 
 The explicit Runge-Kutta pair of order 8(5,3) of Dormand and Prince with its 7th-order
 dense output (Hairer, Norsett, Wanner, *Solving Ordinary Differential Equations I*, 2nd
-ed., Sec. II.5 and II.10, code DOP853), with the coefficients and the error norm of
-``scipy.integrate.DOP853`` (taken from ``scipy.integrate._ivp.dop853_coefficients`` at
-import time), and a PI step-size controller (Gustafsson; Hairer-Wanner Sec. IV.2) instead of
-SciPy's I controller.
+ed., Sec. II.5 and II.10, code DOP853): the tableau of :mod:`vibrosync.integrate.tableau`,
+the stage arithmetic of :mod:`vibrosync.integrate.kernel`, the error norm of
+``scipy.integrate.DOP853`` and a PI step-size controller (Gustafsson; Hairer-Wanner
+Sec. IV.2) instead of SciPy's I controller.  Outcome codes: :class:`~vibrosync.integrate.
+status.Status`.
 
 The right-hand side is a module-level global (``dynamics.machine_rhs``, plus a test
 problem with a known solution used to measure the convergence order), not a function
-argument, so that Numba can cache the compiled integrator on disk.
+argument, so that Numba can cache the compiled integrator on disk.  Numba checks only a
+cached function's own file; :func:`refresh_cache` (called by the simulator and the
+averaging before their first compiled call) drops cached code when a file it inlines has
+changed.
 
 Everything here is private; :mod:`vibrosync.simulation` is the public entry point.
 """
@@ -23,9 +27,18 @@ from pathlib import Path
 
 import numba
 import numpy as np
-from scipy.integrate._ivp import dop853_coefficients as _co
 
-from vibrosync.dynamics import machine_rhs
+from vibrosync.dynamics import (
+    IDX_DISPLACEMENTS,
+    IDX_DPHI,
+    IDX_PHI,
+    IDX_SWINGS,
+    machine_rhs,
+)
+from vibrosync.integrate.kernel import combine, stage_state
+from vibrosync.integrate.status import Status
+from vibrosync.integrate.tableau import DOP853 as _TAB
+from vibrosync.integrate.tableau import N_STAGES
 
 __all__ = [
     "SYSTEM_MACHINE",
@@ -39,16 +52,17 @@ __all__ = [
     "integrate",
     "rhs",
     "rhs_loop",
+    "refresh_cache",
 ]
 
 # ---------------------------------------------------------------------- coefficients
-N_STAGES = _co.N_STAGES  # 12
-A = np.ascontiguousarray(_co.A, dtype=np.float64)  # (16, 16), rows 13-15: dense output
-B = np.ascontiguousarray(_co.B, dtype=np.float64)
-C = np.ascontiguousarray(_co.C, dtype=np.float64)
-E3 = np.ascontiguousarray(_co.E3, dtype=np.float64)
-E5 = np.ascontiguousarray(_co.E5, dtype=np.float64)
-D = np.ascontiguousarray(_co.D, dtype=np.float64)  # (4, 16)
+# module globals: Numba freezes them into the compiled code as constants
+A = np.array(_TAB.A)  # (16, 16), rows 13-15: dense output
+B = np.array(_TAB.B)
+C = np.array(_TAB.C)
+E3 = np.array(_TAB.E3)
+E5 = np.array(_TAB.E5)
+D = np.array(_TAB.D)  # (4, 16)
 
 SAFETY = 0.9  # fraction of the optimal step taken
 MIN_FACTOR = 0.2  # largest decrease of the step in one go
@@ -60,34 +74,52 @@ PI_BETA = 0.4 * ERR_EXP  # tuned on the fig8/fig9 runs: 7 % fewer RHS than (0.7,
 SYSTEM_MACHINE = 0
 SYSTEM_TEST = 1
 
-STATUS_OK = 0
-STATUS_NONFINITE = 1
-STATUS_DIVERGED = 2
-STATUS_STEP_UNDERFLOW = 3
-STATUS_STALLED = 4
-STATUS_MAX_STEPS = 5
+# the codes of Status as plain ints (compile-time constants of the compiled code)
+STATUS_OK = int(Status.OK)
+STATUS_NONFINITE = int(Status.NONFINITE)
+STATUS_DIVERGED = int(Status.DIVERGED)
+STATUS_STEP_UNDERFLOW = int(Status.STEP_UNDERFLOW)
+STATUS_STALLED = int(Status.STALLED)
+STATUS_MAX_STEPS = int(Status.MAX_STEPS)
 
 
 # ---------------------------------------------------------------------- cache hygiene
-def _invalidate_stale_cache() -> None:
-    """Drop Numba's cached machine code when a module it inlines has changed.
+#: Modules whose compiled functions inline code of other files (the stepper, the
+#: averaging's period map, the right-hand side): their cached code goes when any of the
+#: files in _CACHE_DEPS changes.
+_CACHE_DEPENDENTS = ("dop853.", "dynamics.", "averaging.", "kernel.")
+_CACHE_DEPS = ("dynamics.py", "motors.py", "averaging.py", "integrate/dop853.py",
+               "integrate/kernel.py", "integrate/tableau.py")
+_cache_checked = False
 
-    Numba checks only the source file of the cached function itself; the integrator here
-    inlines ``dynamics.machine_rhs`` and ``motors.motor_torque``/``motor_derivs``, so an
-    edit of those files would otherwise leave a stale binary.  A stamp of their contents
-    is kept beside the cache; on mismatch the index files of the dependent modules are
-    removed (best effort: a read-only install simply recompiles in memory).
+
+def refresh_cache() -> None:
+    """Drop Numba's cached machine code when a module it inlines has changed (once per
+    process).
+
+    Numba checks only the source file of the cached function itself; the stepper inlines
+    ``dynamics.machine_rhs``, ``motors.motor_torque``/``motor_derivs`` and the stage
+    kernel, so an edit of those files would otherwise leave a stale binary.  A stamp of
+    their contents is kept beside the cache; on mismatch the index files of the dependent
+    modules are removed (best effort: a read-only install simply recompiles in memory).
     """
-    here = Path(__file__).resolve().parent
-    deps = [here / "dynamics.py", here / "motors.py", here / "_dop853.py"]
+    global _cache_checked
+    if _cache_checked:
+        return
+    _cache_checked = True
+    _drop_stale_cache()
+
+
+def _drop_stale_cache() -> None:
+    pkg = Path(__file__).resolve().parent.parent
     h = hashlib.sha256()
-    for p in deps:
+    for name in _CACHE_DEPS:
         try:
-            h.update(p.read_bytes())
+            h.update((pkg / name).read_bytes())
         except OSError:
             return
     digest = h.hexdigest()
-    dirs = [here / "__pycache__"]
+    dirs = [pkg / "__pycache__", pkg / "integrate" / "__pycache__"]
     if os.environ.get("NUMBA_CACHE_DIR"):
         dirs.append(Path(os.environ["NUMBA_CACHE_DIR"]))
     for d in dirs:
@@ -97,15 +129,12 @@ def _invalidate_stale_cache() -> None:
                 continue
             if d.exists():
                 for f in d.rglob("*.nb[ic]"):
-                    if f.name.startswith(("_dop853.", "dynamics.")):
+                    if f.name.startswith(_CACHE_DEPENDENTS):
                         f.unlink(missing_ok=True)
             d.mkdir(parents=True, exist_ok=True)
             stamp.write_text(digest)
         except OSError:
             pass
-
-
-_invalidate_stale_cache()
 
 
 # ---------------------------------------------------------------------- right-hand sides
@@ -141,7 +170,7 @@ def rhs_loop(n_calls, y, P, kinds, mp1, mp2):  # pragma: no cover - compiled
     acc = 0.0
     yy = y.copy()
     for k in range(n_calls):
-        yy[6] = y[6] + 1e-9 * k  # defeat hoisting of the call out of the loop
+        yy[IDX_PHI] = y[IDX_PHI] + 1e-9 * k  # defeat hoisting of the call out of the loop
         machine_rhs(0.0, yy, P, kinds, mp1, mp2, dy, te)
         acc += dy[13]
     return acc
@@ -269,17 +298,9 @@ def integrate(system, y, t0, t1, t_pause, P, kinds, mp1, mp2, rtol, atol, ctrl, 
             h = t_new - t
             # --- the twelve stages (K[0] is f(t, y), first same as last)
             for s in range(1, N_STAGES):
-                for j in range(n):
-                    acc = 0.0
-                    for m in range(s):
-                        acc += A[s, m] * K[m, j]
-                    ytmp[j] = y[j] + h * acc
+                stage_state(s, h, y, K, A, ytmp)
                 rhs(system, t + C[s] * h, ytmp, P, kinds, mp1, mp2, K[s], te)
-            for j in range(n):
-                acc = 0.0
-                for m in range(N_STAGES):
-                    acc += B[m] * K[m, j]
-                ynew[j] = y[j] + h * acc
+            combine(h, y, K, B, N_STAGES, ynew)
             rhs(system, t_new, ynew, P, kinds, mp1, mp2, fnew, te)
             for j in range(n):
                 K[N_STAGES, j] = fnew[j]
@@ -335,11 +356,7 @@ def integrate(system, y, t0, t1, t_pause, P, kinds, mp1, mp2, rtol, atol, ctrl, 
         # --- dense output for the samples in (t, t_new]
         if k_out < m_out and t_out[k_out] <= t_new:
             for s in range(N_STAGES + 1, 16):
-                for j in range(n):
-                    acc = 0.0
-                    for m in range(s):
-                        acc += A[s, m] * K[m, j]
-                    ytmp[j] = y[j] + h * acc
+                stage_state(s, h, y, K, A, ytmp)
                 rhs(system, t + C[s] * h, ytmp, P, kinds, mp1, mp2, K[s], te)
             stats[2] += 3
             for j in range(n):
@@ -384,11 +401,11 @@ def integrate(system, y, t0, t1, t_pause, P, kinds, mp1, mp2, rtol, atol, ctrl, 
                 stats[4] = j
                 return _done(STATUS_NONFINITE, t, h_abs, err_old, ctrl, k_out)
         if system == SYSTEM_MACHINE:
-            for j in (0, 1, 3, 4):
+            for j in IDX_DISPLACEMENTS:
                 if abs(y[j]) > limits[0]:
                     stats[4] = j
                     return _done(STATUS_DIVERGED, t, h_abs, err_old, ctrl, k_out)
-            for j in (2, 5):
+            for j in IDX_SWINGS:
                 if abs(y[j]) > limits[1]:
                     stats[4] = j
                     return _done(STATUS_DIVERGED, t, h_abs, err_old, ctrl, k_out)
@@ -397,12 +414,12 @@ def integrate(system, y, t0, t1, t_pause, P, kinds, mp1, mp2, rtol, atol, ctrl, 
                 if window > 0.0:
                     elapsed = t - stall_window[2 * i]
                     if elapsed >= window:
-                        mean = (y[6 + i] - stall_window[2 * i + 1]) / elapsed
+                        mean = (y[IDX_PHI + i] - stall_window[2 * i + 1]) / elapsed
                         if mean < limits[3 + 2 * i]:
-                            stats[4] = 14 + i
+                            stats[4] = IDX_DPHI + i
                             return _done(STATUS_STALLED, t, h_abs, err_old, ctrl, k_out)
                         stall_window[2 * i] = t
-                        stall_window[2 * i + 1] = y[6 + i]
+                        stall_window[2 * i + 1] = y[IDX_PHI + i]
         if t >= t_pause and t < t1:
             return _done(STATUS_OK, t, h_abs, err_old, ctrl, k_out)
     return _done(STATUS_OK, t, h_abs, err_old, ctrl, k_out)
