@@ -109,6 +109,38 @@ _P_NAMES = (
     "exact", "mo1", "mo2",
 )
 _P = {name: i for i, name in enumerate(_P_NAMES)}
+#: Named positions in the packed vector (compile-time constants of the compiled code).
+P_M1 = _P["M1"]
+P_J1 = _P["J1"]
+P_M2 = _P["M2"]
+P_J2 = _P["J2"]
+P_KX1 = _P["kx1"]
+P_KY1 = _P["ky1"]
+P_KPSI1 = _P["kpsi1"]
+P_KX2 = _P["kx2"]
+P_KY2 = _P["ky2"]
+P_KPSI2 = _P["kpsi2"]
+P_FX1 = _P["fx1"]
+P_FY1 = _P["fy1"]
+P_FPSI1 = _P["fpsi1"]
+P_FX2 = _P["fx2"]
+P_FY2 = _P["fy2"]
+P_FPSI2 = _P["fpsi2"]
+P_A1 = _P["a1"]
+P_A2 = _P["a2"]
+P_R = _P["r"]
+P_S1X = _P["s1x"]
+P_S1Y = _P["s1y"]
+P_S2X = _P["s2x"]
+P_S2Y = _P["s2y"]
+P_JO1 = _P["Jo1"]
+P_JO2 = _P["Jo2"]
+P_F1 = _P["f1"]
+P_F2 = _P["f2"]
+P_G = _P["g"]
+P_EXACT = _P["exact"]
+P_MO1 = _P["mo1"]
+P_MO2 = _P["mo2"]
 N_PACKED = len(_P_NAMES)
 
 
@@ -382,7 +414,7 @@ def _rotor(P, i, sph, cph, dph, spsi, cpsi, vx2, vy2, w2):  # pragma: no cover -
     Returns (dFx, dFy, dFpsi, dA13, dA23, dA33, b0, b1, b2, Fphi) with Fphi the rotor's
     generalized force without the motor torque.
     """
-    exact = P[28] != 0.0
+    exact = P[P_EXACT] != 0.0
     if exact:
         sa = sph * cpsi - cph * spsi
         ca = cph * cpsi + sph * spsi
@@ -391,11 +423,11 @@ def _rotor(P, i, sph, cph, dph, spsi, cpsi, vx2, vy2, w2):  # pragma: no cover -
         sa = sph
         ca = cph
         dal = dph
-    a = P[16 + i]
-    r = P[18]
-    sx = P[19 + 2 * i]
-    sy = P[20 + 2 * i]
-    wgt = P[29 + i] * P[27] * r  # mo_i g r
+    a = P[P_A1 + i]
+    r = P[P_R]
+    sx = P[P_S1X + 2 * i]
+    sy = P[P_S1Y + 2 * i]
+    wgt = P[P_MO1 + i] * P[P_G] * r  # mo_i g r
     wx = -ca
     wy = sa
     nx = sa
@@ -413,7 +445,7 @@ def _rotor(P, i, sph, cph, dph, spsi, cpsi, vx2, vy2, w2):  # pragma: no cover -
     else:
         dFp -= a * vn * dph
         cphi = -a * vn * w2 - a * dsig * w2 * w2
-    Fphi = -P[25 + i] * dph + wgt * sa - cphi
+    Fphi = -P[P_F1 + i] * dph + wgt * sa - cphi
     return dFx, dFy, dFp, a * wx, a * wy, 2.0 * a * sig, -a * wx, -a * wy, -a * (sig + r), Fphi
 
 
@@ -460,17 +492,17 @@ def machine_rhs(t, y, P, kinds, mp1, mp2, dy, te):  # pragma: no cover - compile
         dy[k] = y[8 + k]
 
     # VB (decoupled inertially): M1 x1'' = -fx1 (x1' - x2') - kx1 (x1 - x2), etc.
-    tq1 = -P[12] * (w1 - w2) - P[6] * (p1 - p2)
-    dy[8] = (-P[10] * (vx1 - vx2) - P[4] * (x1 - x2)) / P[0]
-    dy[9] = (-P[11] * (vy1 - vy2) - P[5] * (yy1 - yy2)) / P[0]
-    dy[10] = tq1 / P[1]
+    tq1 = -P[P_FPSI1] * (w1 - w2) - P[P_KPSI1] * (p1 - p2)
+    dy[8] = (-P[P_FX1] * (vx1 - vx2) - P[P_KX1] * (x1 - x2)) / P[P_M1]
+    dy[9] = (-P[P_FY1] * (vy1 - vy2) - P[P_KY1] * (yy1 - yy2)) / P[P_M1]
+    dy[10] = tq1 / P[P_J1]
 
     # IB springs and dampers
-    Fx = -P[13] * vx2 + P[10] * (vx1 - vx2) - P[7] * x2 + P[4] * (x1 - x2)
-    Fy = -P[14] * vy2 + P[11] * (vy1 - vy2) - P[8] * yy2 + P[5] * (yy1 - yy2)
-    Fp = -P[15] * w2 - tq1 - P[9] * p2
+    Fx = -P[P_FX2] * vx2 + P[P_FX1] * (vx1 - vx2) - P[P_KX2] * x2 + P[P_KX1] * (x1 - x2)
+    Fy = -P[P_FY2] * vy2 + P[P_FY1] * (vy1 - vy2) - P[P_KY2] * yy2 + P[P_KY1] * (yy1 - yy2)
+    Fp = -P[P_FPSI2] * w2 - tq1 - P[P_KPSI2] * p2
 
-    if P[28] != 0.0:
+    if P[P_EXACT] != 0.0:
         spsi = math.sin(p2)
         cpsi = math.cos(p2)
     else:
@@ -481,12 +513,12 @@ def machine_rhs(t, y, P, kinds, mp1, mp2, dy, te):  # pragma: no cover - compile
     Fx += c1[0] + c2[0]
     Fy += c1[1] + c2[1]
     Fp += c1[2] + c2[2]
-    S11 = P[2]
-    S22 = P[2]
+    S11 = P[P_M2]
+    S22 = P[P_M2]
     S12 = 0.0
     S13 = c1[3] + c2[3]
     S23 = c1[4] + c2[4]
-    S33 = P[3] + c1[5] + c2[5]
+    S33 = P[P_J2] + c1[5] + c2[5]
 
     # motor torques and electrical state derivatives
     n1 = kinds[2]
@@ -518,10 +550,10 @@ def machine_rhs(t, y, P, kinds, mp1, mp2, dy, te):  # pragma: no cover - compile
     # Schur complement onto the IB block: S = A - sum b b^T / Jo, rhs = F - sum b Fphi / Jo
     if k1 != 0:
         S11, S22, S33, S12, S13, S23, Fx, Fy, Fp = _eliminate_rotor(
-            S11, S22, S33, S12, S13, S23, Fx, Fy, Fp, c1[6], c1[7], c1[8], F1, P[23])
+            S11, S22, S33, S12, S13, S23, Fx, Fy, Fp, c1[6], c1[7], c1[8], F1, P[P_JO1])
     if k2 != 0:
         S11, S22, S33, S12, S13, S23, Fx, Fy, Fp = _eliminate_rotor(
-            S11, S22, S33, S12, S13, S23, Fx, Fy, Fp, c2[6], c2[7], c2[8], F2, P[24])
+            S11, S22, S33, S12, S13, S23, Fx, Fy, Fp, c2[6], c2[7], c2[8], F2, P[P_JO2])
     # Solve the symmetric positive definite 3 x 3 Schur complement by cofactors (one
     # division, no serial chain of square roots); det <= 0 (not positive definite)
     # yields NaN, which the integrator reports as a non-finite state.
@@ -542,12 +574,12 @@ def machine_rhs(t, y, P, kinds, mp1, mp2, dy, te):  # pragma: no cover - compile
     g1 = c1[6] * a1 + c1[7] * a2 + c1[8] * a3
     g2 = c2[6] * a1 + c2[7] * a2 + c2[8] * a3
     if k1 != 0:
-        dy[14] = (F1 - g1) / P[23]
+        dy[14] = (F1 - g1) / P[P_JO1]
     else:  # prescribed speed: phi'' = 0, the drive supplies b . z'' - F_phi
         dy[14] = 0.0
         te[0] = g1 - F1
     if k2 != 0:
-        dy[15] = (F2 - g2) / P[24]
+        dy[15] = (F2 - g2) / P[P_JO2]
     else:
         dy[15] = 0.0
         te[1] = g2 - F2
