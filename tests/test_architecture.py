@@ -1,0 +1,113 @@
+"""The layers of docs (ARCHITECTURE): imports run one way only.
+
+Every module of the package is assigned a layer; a module may import modules of its own
+layer or lower ones, never a higher one.  Imports inside functions count too (they are
+where a lazy upward import would hide).  A new module must be given its layer here.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+import vibrosync
+
+SRC = Path(vibrosync.__file__).resolve().parent
+
+#: layer of each module (or package prefix); lower rows never import higher ones
+LAYERS: dict[str, int] = {
+    # 0: one exception tree, constants, numeric and I/O helpers
+    "vibrosync.errors": 0,
+    "vibrosync._numeric": 0,
+    "vibrosync._io": 0,
+    # 1: closed-form theory (NumPy only)
+    "vibrosync.params": 1,
+    "vibrosync.conventions": 1,
+    "vibrosync.modal": 1,
+    "vibrosync.response": 1,
+    "vibrosync.synchronization": 1,
+    # 2: the machine: motors, equations of motion, compiled right-hand side
+    "vibrosync.motors": 2,
+    "vibrosync.dynamics": 2,
+    # 3: integrators
+    "vibrosync.integrate": 3,
+    # 4: simulation
+    "vibrosync.simulation": 4,
+    # 5: analysis built on simulations
+    "vibrosync.averaging": 5,
+    "vibrosync.locking": 5,
+    # 6: sweeps
+    "vibrosync.quantities": 6,
+    "vibrosync.sweep": 6,
+    # 7: plotting (Matplotlib only, fed arrays or Datasets)
+    "vibrosync.figures": 7,
+    # 8: the reproduction of the paper
+    "vibrosync.report": 8,
+    "vibrosync.reproduce": 8,
+    "vibrosync.motor_map": 8,
+    # 9: command line
+    "vibrosync.cli": 9,
+    "vibrosync.__main__": 9,
+}
+
+
+def _layer(module: str) -> int | None:
+    best = None
+    for name, layer in LAYERS.items():
+        if module == name or module.startswith(name + "."):
+            if best is None or len(name) > len(best[0]):
+                best = (name, layer)
+    return None if best is None else best[1]
+
+
+def _modules() -> list[tuple[str, Path]]:
+    out = []
+    for f in sorted(SRC.rglob("*.py")):
+        parts = f.relative_to(SRC.parent).with_suffix("").parts
+        name = ".".join(parts).removesuffix(".__init__")
+        if name != "vibrosync":
+            out.append((name, f))
+    return out
+
+
+def _imports(path: Path, module: str) -> set[str]:
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    package = module if path.name == "__init__.py" else module.rpartition(".")[0]
+    found: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                head = package.split(".")
+                head = head[: len(head) - node.level + 1]
+                base = ".".join(head + ([base] if base else []))
+            if base == "vibrosync":
+                found.update(f"vibrosync.{a.name}" for a in node.names)
+            elif base.startswith("vibrosync."):
+                found.add(base)
+        elif isinstance(node, ast.Import):
+            found.update(a.name for a in node.names if a.name.startswith("vibrosync."))
+    return found
+
+
+@pytest.mark.parametrize("module, path", _modules(), ids=[m for m, _ in _modules()])
+def test_no_upward_import(module, path):
+    layer = _layer(module)
+    assert layer is not None, f"{module}: give it a layer in tests/test_architecture.py"
+    upward = []
+    for dep in sorted(_imports(path, module)):
+        dep_layer = _layer(dep)
+        if dep_layer is None:
+            continue  # a name re-exported by the package root, e.g. __version__
+        if dep_layer > layer:
+            upward.append(f"{dep} (layer {dep_layer})")
+    assert not upward, f"{module} (layer {layer}) imports upward: {', '.join(upward)}"
+
+
+def test_the_walk_sees_a_lazy_import(tmp_path):
+    # the checker itself: an import inside a function is found
+    f = tmp_path / "m.py"
+    f.write_text("def f():\n    from vibrosync.cli import app\n    return app\n")
+    assert _imports(f, "vibrosync.m") == {"vibrosync.cli"}
