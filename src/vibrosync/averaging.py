@@ -88,10 +88,11 @@ from typing import Any
 import numba
 import numpy as np
 from scipy import optimize
-from scipy.integrate._ivp import dop853_coefficients as _co
 
-from vibrosync.dynamics import N_MECH, Mount, machine_rhs, pack_params
+from vibrosync.dynamics import IDX_PHI, N_MECH, Mount, machine_rhs, pack_params
 from vibrosync.errors import AveragingError, ParameterError
+from vibrosync.integrate.kernel import combine, stage_state
+from vibrosync.integrate.tableau import DOP853 as _TAB
 from vibrosync.motors import DQMotor, IdealDrive, KlossMotor, operating_point, with_supply_frequency
 from vibrosync.params import Params
 
@@ -133,10 +134,10 @@ WARMUP_PERIODS = 8
 #: the larger rotor inertia Jo_i.
 HOMOTOPY_INERTIA = 100.0
 
-# Butcher tableau of DOP853 (the 12 stages of the 8th-order solution).
-_A = np.ascontiguousarray(_co.A[:12, :12], dtype=np.float64)
-_B = np.ascontiguousarray(_co.B, dtype=np.float64)
-_C = np.ascontiguousarray(_co.C[:12], dtype=np.float64)
+# The DOP853 tableau (vibrosync.integrate.tableau): the 12 stages of the 8th-order solution.
+_A = np.ascontiguousarray(_TAB.A[:12, :12])
+_B = np.ascontiguousarray(_TAB.B)
+_C = np.ascontiguousarray(_TAB.C[:12])
 
 _BODY = np.array([0, 1, 2, 3, 4, 5, 8, 9, 10, 11, 12, 13])  # body states in y
 
@@ -164,20 +165,12 @@ def _flow(y0, T, nsteps, P, kinds, mp1, mp2, A, B, C, nn, mean_te):  # pragma: n
     for k in range(nsteps):
         t = k * h
         for s in range(12):
-            for j in range(n):
-                acc = 0.0
-                for m in range(s):
-                    acc += A[s, m] * K[m, j]
-                ytmp[j] = y[j] + h * acc
+            stage_state(s, h, y, K, A, ytmp)
             machine_rhs(t + C[s] * h, ytmp, P, kinds, mp1, mp2, K[s], te)
             q1 += B[s] * te[0]
             q2 += B[s] * te[1]
-            q3 += B[s] * (nn * ytmp[6] - ytmp[7])
-        for j in range(n):
-            acc = 0.0
-            for s in range(12):
-                acc += B[s] * K[s, j]
-            y[j] += h * acc
+            q3 += B[s] * (nn * ytmp[IDX_PHI] - ytmp[IDX_PHI + 1])
+        combine(h, y, K, B, 12, y)
     mean_te[0] = q1 / nsteps
     mean_te[1] = q2 / nsteps
     mean_te[2] = q3 / nsteps
@@ -236,7 +229,14 @@ class _Machine:
                  mount: Mount, steps: int) -> None:
         self.params = params
         self.n = _check_scalar_params(params)
-        self.P = pack_params(params, exact_rotation=exact_rotation, mount=mount)
+        from vibrosync.integrate.dop853 import refresh_cache
+        from vibrosync.simulation import with_motor_inertia
+
+        refresh_cache()
+
+        # the rotors carry the motors' own rotors, as in the simulator
+        self.P = pack_params(with_motor_inertia(params, motors), exact_rotation=exact_rotation,
+                             mount=mount)
         self.m1, self.m2 = motors
         ns = (int(self.m1.n_states), int(self.m2.n_states))
         self.kinds = np.array([int(self.m1.kind), int(self.m2.kind), ns[0], ns[1]],
@@ -501,6 +501,7 @@ def auto_steps(params: Params, motors: tuple[Any, Any]) -> int:
     """
     rate = 4.0 * float(params.n) * float(params.wm)
     for m, jo in zip(motors, (float(params.Jo1), float(params.Jo2)), strict=True):
+        jo += float(getattr(m, "inertia", 0.0))  # the motor's own rotor turns with the EB
         if isinstance(m, KlossMotor):
             rate = max(rate, abs(float(m.torque_slope(m.rated_speed))) / jo)
         elif isinstance(m, DQMotor):

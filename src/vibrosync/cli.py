@@ -41,8 +41,9 @@ from vibrosync.errors import (
 from vibrosync.params import (
     Params,
     field_unit,
-    from_mapping,
+    load_config,
     parse_assignment,
+    parse_motor_assignment,
     parse_value,
     preset,
     preset_names,
@@ -191,7 +192,8 @@ SetOpt = Annotated[
     typer.Option(
         "--set",
         "-s",
-        help="Override one parameter, NAME=VALUE (repeatable; values like 5e4, pi/3).",
+        help="Override one parameter, NAME=VALUE (repeatable; values like 5e4, pi/3); "
+        "motor data as motor1.FIELD=VALUE / motor2.FIELD=VALUE (simulate, lock-range, sweep).",
     ),
 ]
 ConventionOpt = Annotated[
@@ -240,21 +242,94 @@ def _effective_preset(preset_name: str, config: Path | None) -> str:
     return str(in_file)
 
 
-def build_params(preset_name: str, config: Path | None, sets: Sequence[str] | None) -> Params:
-    """Parameters from ``--preset`` (or the file's ``preset`` key), ``--config``, ``--set``.
+def build_inputs(
+    preset_name: str, config: Path | None, sets: Sequence[str] | None
+) -> tuple[Params, dict[str, float]]:
+    """Parameters and motor data from ``--preset`` (or the file's ``preset`` key),
+    ``--config`` (with its ``[motor1]`` / ``[motor2]`` tables) and ``--set`` (``NAME=VALUE``
+    or ``motorN.FIELD=VALUE``, which win over the file).
 
     An explicit ``--preset`` that differs from the file's ``preset`` key is an error.
     """
+    motors: dict[str, float] = {}
     if config is not None:
-        base = _effective_preset(preset_name, config)
-        params = from_mapping(read_toml(config), str(config), base=base)
+        # the file's `preset = ...` key applies when --preset is not given (both: an error)
+        loaded = load_config(config, base=_effective_preset(preset_name, config))
+        params = loaded.params
+        motors.update(loaded.motors)
     else:
         params = preset(preset_name)
     changes: dict[str, float] = {}
     for item in sets or ():
+        motor = parse_motor_assignment(item)
+        if motor is not None:
+            motors[motor[0]] = motor[1]
+            continue
         name, value = parse_assignment(item)
         changes[name] = value
-    return params.replace(**changes) if changes else params
+    return (params.replace(**changes) if changes else params), motors
+
+
+def build_params(preset_name: str, config: Path | None, sets: Sequence[str] | None) -> Params:
+    """Parameters from ``--preset`` (or the file's ``preset`` key), ``--config``, ``--set``.
+
+    For the commands without motors: a ``--set motorN.FIELD`` is refused; a file's motor
+    tables are read (and checked for form) but have nothing to act on.
+    """
+    for item in sets or ():
+        motor = parse_motor_assignment(item)
+        if motor is not None:
+            raise CliError(
+                f"--set {item}: motor data apply to simulate, lock-range and sweep --simulate"
+            )
+    return build_inputs(preset_name, config, sets)[0]
+
+
+def build_motors(params: Params, kind: str, overrides: dict[str, float]) -> tuple[Any, Any]:
+    """The Table 2 motors of ``kind`` sized to ``params`` with ``overrides`` applied."""
+    from vibrosync.motors import apply_motor_overrides
+    from vibrosync.simulation import default_motors
+
+    pair = default_motors(params, kind=kind)
+    if overrides and kind == "ideal":
+        raise CliError("--motor ideal: ideal drives take no motor data (give --motor kloss|dq)")
+    return apply_motor_overrides(pair, overrides) if overrides else pair
+
+
+def _motor_rows(pair: Sequence[Any]) -> list[dict[str, Any]]:
+    """The motors' data (every field with its unit, and the rotor inertia used)."""
+    import dataclasses
+
+    rows = []
+    for m in pair:
+        row: dict[str, Any] = {"model": type(m).__name__}
+        for f in dataclasses.fields(m):
+            if f.init:
+                row[f.name] = getattr(m, f.name)
+        if hasattr(m, "inertia"):
+            row["rotor_inertia"] = float(m.inertia)
+        rows.append(row)
+    return rows
+
+
+def _motor_warnings(params: Params, pair: Sequence[Any]) -> list[str]:
+    """One line per motor that would hunt at its operating point (motor_stability)."""
+    from vibrosync.simulation import motor_stability
+
+    out = []
+    for st in motor_stability(params, pair):
+        if not math.isfinite(st.omega):
+            out.append(
+                f"motor {st.rotor} has no stable operating point: its breakdown torque is "
+                "below the closed-form load (the run starts it at the nominal speed)"
+            )
+        elif st.hunting:
+            out.append(
+                f"motor {st.rotor} would hunt at {st.omega:.4g} rad/s: an electromechanical "
+                f"eigenvalue has real part {st.max_real:.3g} 1/s > 0 (rotor inertia "
+                f"{st.inertia:.4g} kg*m^2); a heavier rotor or another sizing moves it"
+            )
+    return out
 
 
 def _jsonable(value: Any) -> Any:
@@ -543,8 +618,14 @@ def simulate_cmd(
     out: Annotated[Path | None, typer.Option("--out", help="Write the run as NetCDF.")] = None,
     as_json: JsonOpt = False,
 ) -> None:
-    """Simulate the full machine with induction motors (Section 7)."""
-    params = _scalar_params(preset_name, config, sets)
+    """Simulate the full machine with induction motors (Section 7).
+
+    ``wm`` is the operating speed: changing it scales both Table 2 supply frequencies at
+    constant V/f; ``--set motor2.f_supply=HZ`` (or a ``[motor2]`` table) sets a motor's own
+    data and wins.
+    """
+    params, overrides = build_inputs(preset_name, config, sets)
+    _require_scalar(params)
     _check_t_end(t_end)
     if kick is not None:
         kicks = [parse_kick(k) for k in kick]
@@ -568,7 +649,8 @@ def simulate_cmd(
             raise CliError(f"{option} = {value!r}: must be in [{lo:g}, {hi:g}] (unit: 1)")
     events = tuple(simulation.Kick(t=t, rotor=2, dphi=d) for t, d in kicks)
     _on_interrupt("the simulation was stopped; nothing was written")
-    motors = simulation.default_motors(params, kind=motor.value)
+    motors = build_motors(params, motor.value, overrides)
+    notes = _motor_warnings(params, motors)
     kwargs: dict[str, Any] = dict(
         motors=motors, t_end=t_end, events=events, rtol=rtol, atol=atol, backend=backend.value
     )
@@ -582,12 +664,26 @@ def simulate_cmd(
     summary["status"] = result.status
     if result.status != "ok":
         summary["message"] = result.message
+        summary["t_fail"] = result.t_fail
+    for i in range(2):
+        if any(summary.get(f"hunting_{w}") and summary[f"hunting_{w}"][i]
+               for w in ("before", "after")):
+            notes.append(
+                f"EB{i + 1} speed swings by more than {simulation.HUNTING_SWING:.0%} of its "
+                "mean (see speed_swing_*): the motor hunts or the rotor slips"
+            )
+    summary["motors"] = _motor_rows(motors)
+    summary["warnings"] = notes
     if as_json:
         _print_json(summary)
     else:
-        rows = [(k, v, "") for k, v in summary.items()]
+        rows = [(k, v, "") for k, v in summary.items() if k not in ("motors", "warnings")]
+        for i, row in enumerate(summary["motors"]):
+            rows.append((f"motor{i + 1}", ", ".join(
+                f"{k}={_fmt(v)}" for k, v in row.items()), ""))
         name = _effective_preset(preset_name, config)
         _print_table(f"simulation ({name}, {motor.value} motors)", rows)
+        _print_warnings(notes)
     if result.status != "ok":
         typer.echo(f"warning: simulation {result.status}: {result.message}", err=True)
         raise typer.Exit(code=1)
@@ -634,7 +730,10 @@ def sweep_cmd(
     as_json: JsonOpt = False,
 ) -> None:
     """Sweep closed-form quantities or full simulations over a grid into a Zarr store."""
-    params = _scalar_params(preset_name, config, sets)
+    params, overrides = build_inputs(preset_name, config, sets)
+    _require_scalar(params)
+    if overrides and not simulate:
+        raise CliError("motor data (motorN.FIELD) apply only to a sweep with --simulate")
     from vibrosync import sweep as sweep_mod
     from vibrosync.quantities import closed_form
 
@@ -661,10 +760,11 @@ def sweep_cmd(
         _check_t_end(t_end)
     executor: Any = scheduler if scheduler is not None else workers
     if simulate:
-        kwargs: dict[str, Any] = {
-            "quantity": None,
-            "simulate_options": {"t_end": t_end, "motors": motor.value},
-        }
+        sim_options: dict[str, Any] = {"t_end": t_end, "motors": motor.value}
+        if overrides:
+            build_motors(params, motor.value, overrides)  # refuse bad motor data up front
+            sim_options["motor_overrides"] = overrides
+        kwargs: dict[str, Any] = {"quantity": None, "simulate_options": sim_options}
     else:
         kwargs = {"quantity": closed_form(quantity or "", convention=convention.value)}
     grid = sweep_mod.Grid(axes)
@@ -801,7 +901,8 @@ def lock_range_cmd(
     as_json: JsonOpt = False,
 ) -> None:
     """Locking range of a motor parameter by bracketing simulations, with the Adler fit."""
-    params = _scalar_params(preset_name, config, sets)
+    params, overrides = build_inputs(preset_name, config, sets)
+    _require_scalar(params)
     from vibrosync.locking import simulated_lock_range
 
     if motor is MotorChoice.ideal:
@@ -816,6 +917,7 @@ def lock_range_cmd(
             )
     if step is not None and tolerance is not None and tolerance > step:
         raise CliError(f"--tolerance = {tolerance!r}: must not exceed --step = {step!r}")
+    motors = build_motors(params, motor.value, overrides)
     count = {"n": 0}
 
     def on_probe(_: Any) -> None:
@@ -825,7 +927,7 @@ def lock_range_cmd(
 
     res = simulated_lock_range(
         params,
-        motors=motor.value,
+        motors=motors,
         parameter=param,
         step=step,
         tolerance=tolerance,
