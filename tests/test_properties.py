@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
@@ -102,6 +103,7 @@ def test_no_exception_but_parameter_error(M2, ky1, kpsi1, wm, rl, a21, n, conven
 
 @SETTINGS
 @given(d=table1)
+@pytest.mark.filterwarnings("ignore::vibrosync.errors.ResonanceWarning")  # 2 % is "near"
 def test_amplitudes_finite_away_from_poles(d: dict) -> None:
     p = _params(d)
     assume(_away_from_poles(p))
@@ -114,6 +116,7 @@ def test_amplitudes_finite_away_from_poles(d: dict) -> None:
 
 @SETTINGS
 @given(d=table1, convention=st.sampled_from(["paper", "consistent"]))
+@pytest.mark.filterwarnings("ignore::vibrosync.errors.SingularWarning")  # H1 = 0 sets
 def test_theta_in_range(d: dict, convention: str) -> None:
     p = _params(d)
     r = sync_coefficients(p, convention=convention)

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from vibrosync.conventions import Convention
+from vibrosync.errors import SingularWarning
 from vibrosync.params import ParameterError, preset
 from vibrosync.response import amplification
 from vibrosync.synchronization import sync_coefficients, synchronous_phase, wrap_angle
@@ -197,8 +198,10 @@ def test_capture_torque_and_synchronous_phase() -> None:
 
 
 def test_degenerate_inputs() -> None:
-    # rl = 0: no psi coupling, H1 = 0 -> stability undecided: NaN, not an arbitrary zero.
-    r = sync_coefficients(preset("table1", rl=0.0))
+    # rl = 0: no psi coupling, H1 = 0 -> stability undecided: NaN, not an arbitrary zero,
+    # and a warning that says why
+    with pytest.warns(SingularWarning, match="rl = 0: the shafts sit at the IB centroid"):
+        r = sync_coefficients(preset("table1", rl=0.0))
     assert r.H1 == 0.0 and np.isnan(r.theta_stable) and np.isnan(r.theta_unstable)
     assert np.all((r.theta_zeros >= 0) & (r.theta_zeros < 2 * np.pi))
     assert r.capture_torque == 0.0
