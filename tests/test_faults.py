@@ -183,6 +183,20 @@ CASES: tuple[Case, ...] = (
     C("simulate-out-on-a-full-disk-keeps-the-old-file",
       ("simulate", "--t-end", "40", "--out", "{mnt}/x.nc"), 1, "No space left on device",
       mount="full:2m", setup=_write("mnt/x.nc", "the previous run\n"), unchanged=("mnt/x.nc",)),
+    # -- motor data (--set motorN.FIELD, [motorN] tables) --------------------------------
+    C("motor-unknown-field", (*SIM, "--set", "motor2.nope=1"), 2,
+      "motor2.nope: not a field of KlossMotor"),
+    C("motor-value-nan", (*SIM, "--set", "motor2.f_supply=nan"), 2,
+      "motor2.f_supply = 'nan': cannot read 'nan'"),
+    C("motor-negative-supply-frequency", (*SIM, "--set", "motor2.f_supply=-5"), 2,
+      "f_supply = -5.0: must be finite and > 0 (unit: Hz)"),
+    C("motor-data-in-a-command-without-motors", ("params", "--set", "motor1.f_supply=50"), 2,
+      "motor data apply to simulate, lock-range and sweep --simulate"),
+    C("motor-table-string-value", (*SIM, "--config", F), 2,
+      "motor1.f_supply = 'fast': expected a number",
+      setup=_write("p.toml", '[motor1]\nf_supply = "fast"\n')),
+    C("motor-data-for-an-ideal-drive", (*SIM, "--motor", "ideal", "--set", "motor1.f_supply=50"),
+      2, "ideal drives take no motor data"),
     # -- sweep -------------------------------------------------------------------------
     C("sweep-axis-given-twice",
       (*SWEEP_Q, "--axis", "kpsi1=2e4:8e4:3", "--axis", "kpsi1=1e4,2e4"), 2,
@@ -284,7 +298,7 @@ CASES: tuple[Case, ...] = (
       interrupt_when="s.zarr/zarr.json", interrupt_after=2.0),
     C("reproduce-ctrl-c", ("reproduce", "--quick", "--out", "{tmp}/rep"), 130,
       "interrupted: reproduction stopped; the files written so far are in '{tmp}/rep'",
-      interrupt_after=6.0),
+      interrupt_when="rep/runs", interrupt_after=2.0),
 )
 
 

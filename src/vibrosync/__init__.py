@@ -16,6 +16,10 @@ from typing import Any
 from vibrosync.conventions import CONSISTENT as CONSISTENT
 from vibrosync.conventions import PAPER as PAPER
 from vibrosync.conventions import Convention as Convention
+from vibrosync.errors import OutputError as OutputError
+from vibrosync.errors import ResonanceWarning as ResonanceWarning
+from vibrosync.errors import VibrosyncError as VibrosyncError
+from vibrosync.errors import VibrosyncWarning as VibrosyncWarning
 from vibrosync.params import PRESETS as PRESETS
 from vibrosync.params import ParameterError as ParameterError
 from vibrosync.params import Params as Params
@@ -35,6 +39,7 @@ _LAZY = {
     "frf": "response",
     "steady_state": "response",
     "amplitudes": "response",
+    "damped_amplitudes": "response",
     "amplitude_curve": "response",
     "poles": "response",
     "trajectory": "response",
@@ -74,6 +79,10 @@ __all__ = [
     "Convention",
     "PRESETS",
     "ParameterError",
+    "VibrosyncError",
+    "VibrosyncWarning",
+    "ResonanceWarning",
+    "OutputError",
     "Params",
     "load_toml",
     "preset",
