@@ -85,6 +85,11 @@ TASKS_PER_WORKER = 8
 MAX_AUTO_CHUNK = 256
 #: Longest error message kept per point (characters).
 MAX_MESSAGE = 2000
+#: Most points of one axis given as START:STOP:NUM (a typo such as 1e12 must not allocate).
+MAX_AXIS_POINTS = 10_000_000
+#: Bytes of memory a vectorized (closed-form) sweep holds per point and output, with the
+#: broadcast inputs and NumPy temporaries of one evaluation (measured: about 10 arrays).
+_VECTOR_BYTES_PER_POINT_OUTPUT = 10 * 8
 #: Seconds to wait for a Dask scheduler to answer before giving up (distributed's own
 #: default is 30 s; an address that answers at all answers within a second).
 SCHEDULER_TIMEOUT = 5.0
@@ -330,6 +335,8 @@ def parse_axis(text: str) -> tuple[str, np.ndarray]:
             num_f = parse_value(parts[2])
             if num_f != int(num_f) or num_f < 1:
                 raise ValueError(f"NUM = {parts[2]!r} must be a positive integer")
+            if num_f > MAX_AXIS_POINTS:
+                raise ValueError(f"NUM = {parts[2]!r}: at most {MAX_AXIS_POINTS} points per axis")
             values = np.linspace(start, stop, int(num_f))
         else:
             values = np.array([parse_value(v) for v in spec.split(",") if v.strip()])
@@ -1093,6 +1100,8 @@ def sweep(
     fn = resolve(quantity, simulate_options)
     is_vec = bool(getattr(fn, "vectorized", False))
     fields, extra = _split_axes(design, fn)
+    if is_vec:
+        _check_memory(design, len(getattr(fn, "units", {}) or {}) or 1)
     backend: _Backend | None = None if is_vec else _backend(executor)
     try:
         sink, blocks, spec_text = _run(
@@ -1107,6 +1116,20 @@ def sweep(
         ds = sink.dataset(spec_text)
     ds.attrs["sweep_wall_s"] = time.perf_counter() - t_start
     return ds
+
+
+def _check_memory(design: Design, n_outputs: int) -> None:
+    """Refuse a closed-form grid whose one vectorized evaluation cannot fit in memory."""
+    from vibrosync._io import available_memory
+
+    need = design.size * (n_outputs + 4) * _VECTOR_BYTES_PER_POINT_OUTPUT
+    have = available_memory()
+    if have is not None and need > have:
+        raise ParameterError(
+            f"a grid of {design.size:.3g} points ({design.describe()}) needs about "
+            f"{need / 1e9:.3g} GB for one vectorized evaluation, more than the "
+            f"{have / 1e9:.3g} GB available: use fewer points"
+        )
 
 
 def _run(
