@@ -920,9 +920,12 @@ def lock_range_cmd(
     motors = build_motors(params, motor.value, overrides)
     count = {"n": 0}
 
+    # probes are progress: on stderr when it is a terminal (or VIBROSYNC_PROGRESS=1)
+    show = sys.stderr.isatty() or bool(os.environ.get("VIBROSYNC_PROGRESS"))
+
     def on_probe(_: Any) -> None:
         count["n"] += 1
-        if not as_json:
+        if show:
             typer.echo(f"  probe {count['n']}: {_.delta:.6g} locked={_.locked}", err=True)
 
     res = simulated_lock_range(
