@@ -295,9 +295,11 @@ def bracket_lock_range(
     if not first.locked:
         centre = _seek_lock(ev, first, step, lo_b, hi_b, max_expand)
         if centre is None:
+            errors = [q.error for q in points if q.error]
+            why = f"; the probes failed, first: {errors[0]}" if errors else ""
             raise ParameterError(
                 f"no locked point found in {max_expand} drift-guided probes from {start:g} "
-                f"(step {step:g})"
+                f"(step {step:g}){why}"
             )
 
     def walk(direction: int) -> tuple[float, float | None]:
@@ -404,6 +406,9 @@ def simulated_lock_range(
 
     if not 0 < window < t_end:
         raise ParameterError(f"window = {window!r} s must be in (0, t_end = {t_end!r} s)")
+    from vibrosync.dynamics import check_mechanics
+
+    check_mechanics(params)  # type: ignore[arg-type]  # one machine for every probe
     i, attr = _motor_parameter(parameter)
     pair = list(simulation.resolve_motors(params, motors))
     if not hasattr(pair[i], attr):
