@@ -114,6 +114,9 @@ def _exit_after_interrupt() -> None:
     """
     import atexit
 
+    # the exit handlers are short: a second Ctrl-C ends the process at once instead of
+    # interrupting them halfway
+    signal.signal(signal.SIGINT, _exit_now)
     atexit._run_exitfuncs()
     for stream in (sys.stdout, sys.stderr):
         try:
@@ -143,9 +146,6 @@ def _cli_errors(func: F) -> F:
         except KeyboardInterrupt:
             if debug:
                 raise
-            # The cleanup from here on (pools, stores, exit) is short: a second Ctrl-C
-            # ends the process at once instead of interrupting it halfway.
-            signal.signal(signal.SIGINT, _exit_now)
             _INTERRUPT_HINT["seen"] = "yes"
             typer.echo(f"interrupted: {_INTERRUPT_HINT['text']}", err=True)
             raise typer.Exit(code=EXIT_INTERRUPTED) from None
