@@ -265,6 +265,7 @@ def _probe(p, motors, res, t_end=150.0):
 
 
 @pytest.mark.parametrize("name", ["fig8", "fig9"])
+@pytest.mark.slow
 def test_predicted_locking_range_matches_simulation(realistic_results, name):
     from vibrosync.locking import bracket_lock_range
 
@@ -286,6 +287,7 @@ def test_predicted_locking_range_matches_simulation(realistic_results, name):
         assert abs(_wrap(q.theta - res.locked_theta(q.delta))) < 0.01, q
 
 
+@pytest.mark.slow
 def test_table2_motors_fig8_locked_state_is_stable_and_held_by_the_simulator():
     # The bare eccentric blocks (jo = 0) with the Table 2 Kloss motors sized to the load
     # (vibrosync.simulation.default_motors): motor 2's own supply 47.5006 Hz lies inside

@@ -54,6 +54,7 @@ def test_convergence_order_is_eight():
 
 # ------------------------------------------------------------------ backends agree
 @pytest.mark.parametrize("name", ["fig8", "fig9"])
+@pytest.mark.slow
 def test_backends_agree(name):
     # Same scenario shape as Section 7 (Kloss motors sized to the load, steady start,
     # a pi/2 kick on EB2), shortened to 1 s with the kick at 0.5 s so that the slow

@@ -405,6 +405,7 @@ def dying_point(params: Params) -> dict[str, float]:
     return {"kr": params.kpsi1 * params.rl}
 
 
+@pytest.mark.slow
 def test_worker_death_is_recorded_and_retried_by_a_rerun(tmp_path: Path, monkeypatch) -> None:
     store = tmp_path / "s.zarr"
     grid = Grid({"kpsi1": np.linspace(2e4, 8e4, 5), "rl": [1.0, 2.0]})
@@ -452,6 +453,7 @@ def _flags(store: Path) -> set[str]:
     return {p.name for p in d.iterdir() if p.name.isdigit()} if d.exists() else set()
 
 
+@pytest.mark.slow
 def test_sigkill_mid_run_then_resume_equals_uninterrupted(tmp_path: Path) -> None:
     store = tmp_path / "killed.zarr"
     script = tmp_path / "run_sweep.py"

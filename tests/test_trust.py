@@ -11,29 +11,18 @@ import math
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
 
 import vibrosync.simulation as S
 from vibrosync import motors as M
 from vibrosync import preset
-from vibrosync.cli import app
 
 #: centre of fig9's simulated locking range of motor 2's supply with the default Kloss
 #: motors (`vibrosync lock-range --preset fig9 --json`: 47.072-47.406 Hz, centre 47.239 Hz)
 FIG9_CENTRE_F2 = 47.239
 
-runner = CliRunner()
-
-
-def run(*args: str):
-    return runner.invoke(app, list(args))
-
-
-def _wrap(a: float) -> float:
-    return (a + math.pi) % (2 * math.pi) - math.pi
-
 
 # ---------------------------------------------------------------------- stalls
+@pytest.mark.slow
 def test_kick_dip_is_not_a_stall_and_both_backends_agree():
     # fig8 with the pi/2 kick at 0.5 s: rotor 1's speed dips after the kick (with the bare
     # blocks it went below zero and the old one-step test ended the run "stalled").  Both
@@ -47,6 +36,7 @@ def test_kick_dip_is_not_a_stall_and_both_backends_agree():
     assert abs(float(a.data.theta[-1]) - float(b.data.theta[-1])) < 1e-6
 
 
+@pytest.mark.slow
 def test_real_stall_is_reported_by_both_backends_with_its_start():
     # Rated torques of 0.5 N*m (breakdown 1.25 N*m) cannot carry the 6.4 / 7.5 N*m load: a
     # sustained stall.  Both backends report it, starting at the same window within one
@@ -77,6 +67,7 @@ def test_frequency_ratio_presets_start_with_breakdown_ratio_2_5(name):
 
 
 @pytest.mark.parametrize("name", ["fig8", "fig9"])
+@pytest.mark.slow
 def test_dq_motors_run_the_paper_machines_for_40_s(name):
     # With the catalogue rotor inertia the d-q defaults start both machines and run 40 s;
     # their isolated electromechanical eigenvalues lie in the left half-plane.  Whatever
@@ -122,7 +113,7 @@ def test_exponential_approach_is_settling_with_its_relaxation_time():
     assert _synthetic(np.full_like(t, 2.0), t).lock(20.0, 30.0).state == "locked"
 
 
-def test_weak_restoring_torque_is_not_called_locked_after_the_kick():
+def test_weak_restoring_torque_is_not_called_locked_after_the_kick(wrap):
     # fig9, d-q motors, jo1 = jo2 = 0.02: before the kick theta creeps (6.25 -> 5.63 rad over
     # 150 s without a kick, relaxation time about 100 s); after the kick it sits near 4.59
     # rad, far from where it was.  Neither window may be called locked at 40 s.
@@ -131,11 +122,12 @@ def test_weak_restoring_torque_is_not_called_locked_after_the_kick():
     s = res.summary()
     assert s["state_before"] == "settling" and s["t_needed_before"] > 40.0
     if s["locked_after"]:
-        assert abs(_wrap(s["theta_after"] - res.lock(*res.windows()[0]).theta_mean)) <= 0.05
+        assert abs(wrap(s["theta_after"] - res.lock(*res.windows()[0]).theta_mean)) <= 0.05
     assert s["state_after"] in ("settling", "moved")
 
 
-def test_paper_phenomenon_at_the_centre_of_the_locking_range():
+@pytest.mark.slow
+def test_paper_phenomenon_at_the_centre_of_the_locking_range(wrap):
     # fig9 with motor 2 at the centre of its locking range: locked before the kick, knocked
     # off by it, and back at the same phase difference (within RETURN_TOL = 0.05 rad) once
     # it has relaxed; at 40 s the summary says it is still settling and how long to run.
@@ -143,7 +135,7 @@ def test_paper_phenomenon_at_the_centre_of_the_locking_range():
     motors = M.apply_motor_overrides(S.default_motors(p), {"motor2.f_supply": FIG9_CENTRE_F2})
     long = S.simulate(p, motors=motors, t_end=60.0, events=(S.paper_kick(),)).summary()
     assert long["locked_before"] and long["locked_after"] and long["returned"]
-    assert abs(_wrap(long["theta_after"] - long["theta_before"])) < 0.05
+    assert abs(wrap(long["theta_after"] - long["theta_before"])) < 0.05
     # the closed form in the consistent convention (Eq. 27 with atan2, J1/J2) is 0.4314 rad
     assert long["theta_before"] == pytest.approx(0.431, abs=0.05)
     short = S.simulate(p, motors=motors, t_end=40.0, events=(S.paper_kick(),)).summary()
@@ -213,10 +205,10 @@ def _load_slope(p, w):
     return (S._rotor_load(p, 0, w + h) - S._rotor_load(p, 0, w - h)) / (2 * h)
 
 
-def test_wm_is_the_operating_speed():
+def test_wm_is_the_operating_speed(cli):
     # wm = 45 rad/s: both supplies scaled by 45/49.23 at constant V/f; the rotors run within
     # 2 % of 45 and 135 rad/s (measured 44.88, 134.54)
-    result = run("simulate", "--preset", "fig8", "--set", "wm=45", "--json")
+    result = cli("simulate", "--preset", "fig8", "--set", "wm=45", "--json")
     assert result.exit_code == 0, result.stderr
     data = json.loads(result.stdout)
     assert data["speeds_before"][0] == pytest.approx(45.0, rel=0.02)
@@ -224,23 +216,23 @@ def test_wm_is_the_operating_speed():
     assert data["motors"][0]["f_supply"] == pytest.approx(15.8323 * 45 / 49.23, rel=1e-12)
     # the presets keep Table 2's supplies exactly; an explicit f_supply wins over the rule
     assert S.default_motors(preset("fig8"))[1].f_supply == 47.5006
-    result = run("simulate", "--preset", "fig8", "--set", "wm=45", "--set",
+    result = cli("simulate", "--preset", "fig8", "--set", "wm=45", "--set",
                  "motor2.f_supply=47.5006", "--t-end", "1", "--json")
     assert json.loads(result.stdout)["motors"][1]["f_supply"] == 47.5006
 
 
-def test_motor_table_in_a_parameter_file_equals_set(tmp_path):
+def test_motor_table_in_a_parameter_file_equals_set(tmp_path, cli):
     cfg = tmp_path / "fig9c.toml"
     cfg.write_text(f'preset = "fig9"\n[motor2]\nf_supply = {FIG9_CENTRE_F2}\n')
-    a = run("simulate", "--config", str(cfg), "--t-end", "6", "--kick", "3:pi/2", "--json")
-    b = run("simulate", "--preset", "fig9", "--set", f"motor2.f_supply={FIG9_CENTRE_F2}",
+    a = cli("simulate", "--config", str(cfg), "--t-end", "6", "--kick", "3:pi/2", "--json")
+    b = cli("simulate", "--preset", "fig9", "--set", f"motor2.f_supply={FIG9_CENTRE_F2}",
             "--t-end", "6", "--kick", "3:pi/2", "--json")
     assert a.exit_code == b.exit_code == 0
     da, db = json.loads(a.stdout), json.loads(b.stdout)
     assert da["motors"] == db["motors"] and da["motors"][1]["f_supply"] == FIG9_CENTRE_F2
     assert da["drift_after"] == db["drift_after"]
     # --set wins over the file
-    c = run("simulate", "--config", str(cfg), "--set", "motor2.f_supply=47.3", "--t-end", "1",
+    c = cli("simulate", "--config", str(cfg), "--set", "motor2.f_supply=47.3", "--t-end", "1",
             "--json")
     assert json.loads(c.stdout)["motors"][1]["f_supply"] == 47.3
 
@@ -258,8 +250,8 @@ def test_motor_table_in_a_parameter_file_equals_set(tmp_path):
         (("--motor", "ideal", "--set", "motor1.f_supply=15"), "ideal drives take no motor"),
     ],
 )
-def test_bad_motor_input_is_one_line_exit_2(args, message):
-    result = run("simulate", "--t-end", "0.5", *args)
+def test_bad_motor_input_is_one_line_exit_2(args, message, cli):
+    result = cli("simulate", "--t-end", "0.5", *args)
     assert result.exit_code == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and message in lines[0], result.stderr
@@ -274,15 +266,15 @@ def test_bad_motor_input_is_one_line_exit_2(args, message):
         ("[motor1]\nbreakdown_ratio = 0.5\n", "breakdown_ratio = 0.5: must be > 1"),
     ],
 )
-def test_bad_motor_table_is_one_line_exit_2(tmp_path, table, message):
+def test_bad_motor_table_is_one_line_exit_2(tmp_path, table, message, cli):
     cfg = tmp_path / "bad.toml"
     cfg.write_text(table)
-    result = run("simulate", "--config", str(cfg), "--t-end", "0.5")
+    result = cli("simulate", "--config", str(cfg), "--t-end", "0.5")
     assert result.exit_code == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and message in lines[0], result.stderr
 
 
-def test_closed_form_commands_refuse_motor_sets():
-    result = run("sync", "--set", "motor2.f_supply=47.2")
+def test_closed_form_commands_refuse_motor_sets(cli):
+    result = cli("sync", "--set", "motor2.f_supply=47.2")
     assert result.exit_code == 2 and "motor data apply to simulate" in result.stderr
