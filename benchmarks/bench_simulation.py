@@ -72,9 +72,9 @@ def main() -> None:
               f"{statistics.median(w[0] for w in warm):.2f} s, first simulate "
               f"{statistics.median(w[1] for w in warm):.2f} s)")
 
-    from vibrosync import dynamics as dyn
     from vibrosync import simulation as S
     from vibrosync.integrate import dop853 as _dop853
+    from vibrosync.machine import dynamics as dyn
     from vibrosync.params import preset
 
     p = preset("fig8")

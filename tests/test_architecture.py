@@ -29,8 +29,9 @@ LAYERS: dict[str, int] = {
     "vibrosync.response": 1,
     "vibrosync.synchronization": 1,
     # 2: the machine: motors, equations of motion, compiled right-hand side
-    "vibrosync.motors": 2,
-    "vibrosync.dynamics": 2,
+    "vibrosync.machine": 2,
+    "vibrosync.motors": 2,  # deprecated path of vibrosync.machine.motors
+    "vibrosync.dynamics": 2,  # deprecated path of vibrosync.machine.dynamics
     # 3: integrators
     "vibrosync.integrate": 3,
     # 4: simulation
@@ -111,3 +112,18 @@ def test_the_walk_sees_a_lazy_import(tmp_path):
     f = tmp_path / "m.py"
     f.write_text("def f():\n    from vibrosync.cli import app\n    return app\n")
     assert _imports(f, "vibrosync.m") == {"vibrosync.cli"}
+
+
+@pytest.mark.parametrize("old, new", [("motors", "machine.motors"),
+                                      ("dynamics", "machine.dynamics")])
+def test_moved_modules_keep_their_old_path_for_one_release(old, new):
+    import importlib
+    import sys
+
+    sys.modules.pop(f"vibrosync.{old}", None)
+    with pytest.warns(DeprecationWarning, match=f"vibrosync.{old} moved to vibrosync.{new}"):
+        mod = importlib.import_module(f"vibrosync.{old}")
+    target = importlib.import_module(f"vibrosync.{new}")
+    assert mod.__getattr__("__doc__") == target.__doc__
+    for name in target.__all__:
+        assert getattr(mod, name) is getattr(target, name)

@@ -24,7 +24,7 @@ import numpy as np
 import pytest
 
 from vibrosync import averaging as av
-from vibrosync.motors import IdealDrive, KlossMotor
+from vibrosync.machine.motors import IdealDrive, KlossMotor
 from vibrosync.params import preset
 from vibrosync.synchronization import sync_coefficients
 

@@ -1,4 +1,4 @@
-"""Tests of vibrosync.dynamics: the SymPy derivation (Eq. 5-6) and the compiled RHS.
+"""Tests of vibrosync.machine.dynamics: the SymPy derivation (Eq. 5-6) and the compiled RHS.
 
 The compiled right-hand side is hand-written; it must equal the equations derived with
 SymPy from T, V, D of Eq. 5 (Hou et al., Machines 2025, 13, 534) to round-off.
@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from vibrosync import dynamics as dyn
-from vibrosync.motors import KlossMotor, table2_motors
+from vibrosync.machine import dynamics as dyn
+from vibrosync.machine.motors import KlossMotor, table2_motors
 from vibrosync.params import ParameterError, preset
 
 OPTIONS = list(itertools.product((True, False), ("paper", "eq1")))

@@ -12,9 +12,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vibrosync import motors as vm
 from vibrosync.averaging import mechanical_coupling
-from vibrosync.dynamics import check_mechanics
+from vibrosync.machine import motors as vm
+from vibrosync.machine.dynamics import check_mechanics
 from vibrosync.modal import chain
 from vibrosync.params import ParameterError, preset, preset_names
 from vibrosync.response import frf

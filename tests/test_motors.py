@@ -1,4 +1,4 @@
-"""Tests of vibrosync.motors: Kloss curve, d-q induction motor, Numba interface, sizing.
+"""Tests of vibrosync.machine.motors: Kloss curve, d-q induction motor, Numba interface, sizing.
 
 Reference values: Table 2 of Hou et al., Machines 2025, 13, 534 (supply 15.8323 and
 47.5006 Hz, 2 pole pairs, rated 470 and 1410 r/min); synchronous speeds 2 pi f / p =
@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from vibrosync import motors as M
+from vibrosync.machine import motors as M
 from vibrosync.params import ParameterError
 
 TABLE2 = [(15.8323, 2, 470.0), (47.5006, 2, 1410.0)]  # Table 2: f (Hz), p, n_r (r/min)
@@ -449,7 +449,7 @@ def test_from_rated_errors_and_ideal_drive():
 def test_with_supply_frequency_keeps_the_curve_shape():
     # Constant-V/f detuning: the torque is the same function of the slip speed ws - omega;
     # the curve shifts with the synchronous speed.
-    from vibrosync.motors import with_supply_frequency
+    from vibrosync.machine.motors import with_supply_frequency
 
     _, m2 = M.table2_motors(kind="kloss")
     d2 = with_supply_frequency(m2, 47.0)

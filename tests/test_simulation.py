@@ -12,11 +12,12 @@ import math
 import numpy as np
 import pytest
 
-from vibrosync import dynamics as dyn
 from vibrosync import simulation as S
 from vibrosync.integrate import dop853 as _dop853
-from vibrosync.motors import IdealDrive, table2_motors
+from vibrosync.machine import dynamics as dyn
+from vibrosync.machine.motors import IdealDrive, table2_motors
 from vibrosync.params import ParameterError, preset
+from vibrosync.simulation.events import _apply_kick
 
 NO_DAMPING = dict(fx1=0.0, fy1=0.0, fpsi1=0.0, fx2=0.0, fy2=0.0, fpsi2=0.0, f1=0.0, f2=0.0)
 SUMMARY_KEYS = [
@@ -196,12 +197,12 @@ def test_momentum_conserving_kick_keeps_momenta():
     y = S.linear_steady_state(p, (49.0, 147.0))
     pair = (S.FreeRotor(), S.FreeRotor())
     k = S.Kick(1.0, 2, math.pi / 2, conserve="momenta")
-    after = S._apply_kick(k, y, p, pair, True, "paper")
+    after = _apply_kick(k, y, p, pair, True, "paper")
     nm = dyn.numpy_model(p)
     np.testing.assert_allclose(nm.mass_matrix(after[:8]) @ after[8:],
                                nm.mass_matrix(y[:8]) @ y[8:], rtol=1e-12, atol=1e-12)
     assert after[7] == y[7] + math.pi / 2
-    literal = S._apply_kick(S.Kick(1.0, 2, math.pi / 2), y, p, pair, True, "paper")
+    literal = _apply_kick(S.Kick(1.0, 2, math.pi / 2), y, p, pair, True, "paper")
     np.testing.assert_array_equal(literal[8:], y[8:])
 
 

@@ -601,7 +601,7 @@ def test_simulation_point_accepts_motor_axes() -> None:
 def test_supply_frequency_axis_detunes_at_constant_v_over_f() -> None:
     # A motor2.f_supply axis must shift the torque-speed curve (constant V/f), not pivot
     # the Kloss curve about its rated point by changing f_supply alone.
-    from vibrosync.motors import with_supply_frequency
+    from vibrosync.machine.motors import with_supply_frequency
     from vibrosync.quantities import SimulationPoint
     from vibrosync.simulation import default_motors
 

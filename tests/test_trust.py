@@ -13,8 +13,10 @@ import numpy as np
 import pytest
 
 import vibrosync.simulation as S
-from vibrosync import motors as M
 from vibrosync import preset
+from vibrosync.machine import motors as M
+from vibrosync.machine.dynamics import STATE_NAMES
+from vibrosync.machine.sizing import rotor_load
 
 #: centre of fig9's simulated locking range of motor 2's supply with the default Kloss
 #: motors (`vibrosync lock-range --preset fig9 --json`: 47.072-47.406 Hz, centre 47.239 Hz)
@@ -167,7 +169,7 @@ def test_motor_inertia_enters_the_rotor_equation_as_jo():
     bare = tuple(M.replace_motor_field(x, "rotor_inertia", 0.0) for x in m)
     a = S.simulate(p, motors=m, t_end=1.0)
     b = S.simulate(p.replace(jo1=m[0].inertia, jo2=m[1].inertia), motors=bare, t_end=1.0,
-                   initial_state=a.data.isel(t=0)[list(S.STATE_NAMES)].to_array().values)
+                   initial_state=a.data.isel(t=0)[list(STATE_NAMES)].to_array().values)
     np.testing.assert_array_equal(a.data.theta.values, b.data.theta.values)
 
 
@@ -177,7 +179,7 @@ def test_kloss_stability_eigenvalue_and_dq_hunting_of_a_bare_rotor():
     st = S.motor_stability(p, m)
     w = st[0].omega
     h = 1e-4 * w
-    load = (S._rotor_load(p, 0, w + h) - S._rotor_load(p, 0, w - h)) / (2 * h)
+    load = (rotor_load(p, 0, w + h) - rotor_load(p, 0, w - h)) / (2 * h)
     J = p.Jo1 + m[0].inertia
     assert st[0].eigenvalues[0].real == pytest.approx((m[0].torque_slope(w) - load) / J,
                                                        rel=1e-9)
@@ -202,7 +204,7 @@ def test_kloss_stability_eigenvalue_and_dq_hunting_of_a_bare_rotor():
 
 def _load_slope(p, w):
     h = 1e-4 * w
-    return (S._rotor_load(p, 0, w + h) - S._rotor_load(p, 0, w - h)) / (2 * h)
+    return (rotor_load(p, 0, w + h) - rotor_load(p, 0, w - h)) / (2 * h)
 
 
 def test_wm_is_the_operating_speed(cli):

@@ -44,11 +44,11 @@ _LAZY = {
     "synchronous_phase": "synchronization",
     "vibrational_torques": "synchronization",
     # motors
-    "IdealDrive": "motors",
-    "KlossMotor": "motors",
-    "DQMotor": "motors",
-    "table2_motors": "motors",
-    "with_supply_frequency": "motors",
+    "IdealDrive": "machine.motors",
+    "KlossMotor": "machine.motors",
+    "DQMotor": "machine.motors",
+    "table2_motors": "machine.motors",
+    "with_supply_frequency": "machine.motors",
     # simulation (Section 7)
     "simulate": "simulation",
     "Kick": "simulation",

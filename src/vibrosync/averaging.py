@@ -12,8 +12,8 @@ Method (shooting on frozen phase differences)
 ---------------------------------------------
 For each frozen theta the periodic steady state of the WHOLE system -- both bodies, both
 rotors and the motors' electrical states, with the right-hand side
-:func:`vibrosync.dynamics.machine_rhs` and the motor models of :mod:`vibrosync.motors` --
-is found over one fundamental period T = 2 pi / omega_1:
+:func:`vibrosync.machine.dynamics.machine_rhs` and the motor models of
+:mod:`vibrosync.machine.motors` -- is found over one fundamental period T = 2 pi / omega_1:
 
 * unknowns: the initial state y(0) except the two phases, which are fixed at
   phi1(0) = 0 and phi2(0) = -theta (so n phi1 - phi2 = theta at t = 0), plus the period
@@ -89,10 +89,16 @@ import numba
 import numpy as np
 from scipy import optimize
 
-from vibrosync.dynamics import IDX_PHI, N_MECH, Mount, machine_rhs, pack_params
 from vibrosync.integrate.kernel import combine, stage_state
 from vibrosync.integrate.tableau import DOP853 as _TAB
-from vibrosync.motors import DQMotor, IdealDrive, KlossMotor, operating_point, with_supply_frequency
+from vibrosync.machine.dynamics import IDX_PHI, N_MECH, Mount, machine_rhs, pack_params
+from vibrosync.machine.motors import (
+    DQMotor,
+    IdealDrive,
+    KlossMotor,
+    operating_point,
+    with_supply_frequency,
+)
 from vibrosync.params import ParameterError, Params
 
 __all__ = [
@@ -186,7 +192,7 @@ def _flow(y0, T, nsteps, P, kinds, mp1, mp2, A, B, C, nn, mean_te):  # pragma: n
 def detune(motor: Any, f_supply: float) -> Any:
     """``motor`` fed at supply frequency ``f_supply`` (Hz) by a constant-V/f inverter.
 
-    The detuning parameter of the averaging: :func:`vibrosync.motors.with_supply_frequency`
+    The detuning parameter of the averaging: :func:`vibrosync.machine.motors.with_supply_frequency`
     (the torque-speed curve shifts with the synchronous speed).  Raises AveragingError for
     a motor without a supply frequency.
     """
@@ -200,7 +206,7 @@ def torque_per_hz(motor: Any, omega: float, f_supply: float | None = None) -> fl
     """d T / d f of the steady-state curve at speed omega (rad/s), N*m per Hz.
 
     Central difference of ``detune(motor, f).torque(omega)`` (the static Kloss or d-q
-    equivalent-circuit curve, :mod:`vibrosync.motors`) with a step of 1e-6 f.
+    equivalent-circuit curve, :mod:`vibrosync.machine.motors`) with a step of 1e-6 f.
     """
     f = float(motor.f_supply if f_supply is None else f_supply)
     h = 1e-6 * f

@@ -167,7 +167,7 @@ def build_params(preset_name: str, config: Path | None, sets: Sequence[str] | No
 
 def build_motors(params: Params, kind: str, overrides: dict[str, float]) -> tuple[Any, Any]:
     """The Table 2 motors of ``kind`` sized to ``params`` with ``overrides`` applied."""
-    from vibrosync.motors import apply_motor_overrides
+    from vibrosync.machine.motors import apply_motor_overrides
     from vibrosync.simulation import default_motors
 
     pair = default_motors(params, kind=kind)

@@ -394,7 +394,7 @@ def simulated_lock_range(
     seconds with :meth:`vibrosync.simulation.SimulationResult.lock`.  ``parameter`` is
     ``"f2"`` (motor 2's supply frequency, Hz; the default), ``"f1"`` or any field of a
     motor dataclass as ``"motor1.rated_torque"``.  A supply frequency is changed as a
-    constant-V/f inverter would (:func:`vibrosync.motors.with_supply_frequency`: the
+    constant-V/f inverter would (:func:`vibrosync.machine.motors.with_supply_frequency`: the
     torque-speed curve shifts with the synchronous speed).  The search starts at the motor's current
     value; ``step`` defaults to 2e-4 of it and ``tolerance`` to step/32.
     """
@@ -413,7 +413,7 @@ def simulated_lock_range(
     tolerance = step / 32 if tolerance is None else float(tolerance)
     opts = dict(simulate_options or {})
 
-    from vibrosync.motors import replace_motor_field
+    from vibrosync.machine.motors import replace_motor_field
 
     def probe(value: float) -> LockProbe:
         trial = list(pair)

@@ -530,7 +530,7 @@ MOTOR_TABLES = ("motor1", "motor2")
 def parse_motor_assignment(text: str) -> tuple[str, float] | None:
     """``motor1.FIELD=VALUE`` / ``motor2.FIELD=VALUE`` as given to ``--set``: (key, value),
     or None when ``text`` does not name a motor (the field itself is checked against the
-    motor model by :func:`vibrosync.motors.apply_motor_overrides`)."""
+    motor model by :func:`vibrosync.machine.motors.apply_motor_overrides`)."""
     name, eq, raw = text.partition("=")
     head, dot, attr = name.strip().partition(".")
     if not (eq and dot and head in MOTOR_TABLES):

@@ -17,7 +17,7 @@ Two kinds of callable exist:
 Per-point callables may accept axes that are not :class:`Params` fields: they declare it
 with ``accepts_axis(name) -> bool`` and then receive those values as ``extra={name: value}``.
 :class:`SimulationPoint` accepts ``motor1.<attr>`` and ``motor2.<attr>`` (any field of the
-motor dataclasses of :mod:`vibrosync.motors`, e.g. ``motor2.f_supply``).
+motor dataclasses of :mod:`vibrosync.machine.motors`, e.g. ``motor2.f_supply``).
 
 The physics lives in :mod:`vibrosync.synchronization`, :mod:`vibrosync.response`,
 :mod:`vibrosync.modal` and :mod:`vibrosync.simulation`; they are imported lazily, when a
@@ -283,7 +283,7 @@ class SimulationPoint:
     Table 2 motors of that model sized to the point's load,
     :func:`vibrosync.simulation.default_motors`, when ``motors`` is not given) and
     ``motor_overrides`` ({"motor1.FIELD": value}: applied to every point's motors before
-    the axes, :func:`vibrosync.motors.apply_motor_overrides`).  Axes
+    the axes, :func:`vibrosync.machine.motors.apply_motor_overrides`).  Axes
     ``motor1.<attr>`` / ``motor2.<attr>`` replace that field of the motor (the ``motors``
     option, or those default motors for the point's parameters).  Amplitudes ``X1_after``
     ... ``Psi2_after`` are the largest |coordinate| over the summary's "after" window.
@@ -305,7 +305,7 @@ class SimulationPoint:
         i, attr = parsed
         motors = self.options.get("motors")
         if motors is None or isinstance(motors, str):
-            from vibrosync.motors import table2_motors
+            from vibrosync.machine.motors import table2_motors
 
             kind = motors or self.options.get("motor_kind") or "kloss"
             motors = table2_motors(kind=kind)
@@ -325,7 +325,7 @@ class SimulationPoint:
         for name in changes:
             if _motor_axis(name) is None:
                 raise ParameterError(f"unknown sweep axis {name!r}", field_name=name)
-        from vibrosync.motors import apply_motor_overrides
+        from vibrosync.machine.motors import apply_motor_overrides
 
         # f_supply is detuned as a constant-V/f inverter would (the curve shifts with the
         # synchronous speed; replacing f_supply alone would pivot a Kloss curve)

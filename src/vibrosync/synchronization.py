@@ -314,7 +314,7 @@ class VibrationalTorques:
 def _mount_z(params: Params, mount: str) -> tuple[np.ndarray, np.ndarray]:
     """Shaft positions as complex numbers z_i = s_ix + i s_iy in the IB frame [m].
 
-    Same geometry as :func:`vibrosync.dynamics.shaft_positions` (vectorized here):
+    Same geometry as :func:`vibrosync.machine.dynamics.shaft_positions` (vectorized here):
     ``"paper"``: s_i = l (cos beta_i, -sin beta_i); ``"eq1"``: l (cos beta_i, sin beta_i).
     """
     if mount == "paper":
@@ -368,7 +368,7 @@ def _first_order_torques(
     speeds = (w, n * w)
     # complex amplitudes (on e^{i phi_j}) of the IB response to rotor j, Eq. 7 forces:
     # x: a w^2 sin(phi), y: a w^2 cos(phi), psi: a w^2 (s_x cos(phi) - s_y sin(phi))
-    # - a g sin(phi) (the eccentric weight, exact model of vibrosync.dynamics).
+    # - a g sin(phi) (the eccentric weight, exact model of vibrosync.machine.dynamics).
     amp = []
     for j in range(2):
         wj = speeds[j]
@@ -425,7 +425,7 @@ def vibrational_torques(
     1. The rotors turn at prescribed constant speeds: phi1 = tau, phi2 = n tau - theta,
        tau = w t, w = params.wm (so theta = n phi1 - phi2).
     2. The IB responds linearly, in x, y and psi, to the EB forces of the derived
-       equations of motion (:mod:`vibrosync.dynamics`, Eq. 5-7): ``mo r w^2 sin(phi)``,
+       equations of motion (:mod:`vibrosync.machine.dynamics`, Eq. 5-7): ``mo r w^2 sin(phi)``,
        ``mo r w^2 cos(phi)`` and the moment ``mo r w^2 (s_x cos(phi) - s_y sin(phi))
        - mo g r sin(phi)``, with the exact damped receptances of the two-body chains
        (:func:`vibrosync.response.frf`; the VB enters through them).  Shafts at
@@ -434,7 +434,7 @@ def vibrational_torques(
     3. The torque of the vibration on rotor i is ``-mo_i r e'(phi_i) . a_i - mo_i g r
        cos(phi_i) psi2`` (e' = (cos phi, -sin phi), a_i = (x2'' - s_iy psi2'',
        y2'' + s_ix psi2'') the acceleration of shaft i), i.e. the phi-row coupling of the
-       mass matrix of :mod:`vibrosync.dynamics` to first order in the IB motion, averaged
+       mass matrix of :mod:`vibrosync.machine.dynamics` to first order in the IB motion, averaged
        over one period 2 pi / w.
 
     The result is first order in the EB masses (T ~ (mo r w)^2 / M).  T1, T2 are
@@ -471,7 +471,7 @@ def vibrational_torques(
         Psi ratio of the IB psi receptance: exact damped chain with J1, J2 (consistent),
         or the paper's undamped mu_psi21 with eta_M = M1/M2 (see :func:`_ib_receptances`).
     mount : "paper" (default) or "eq1"
-        Shaft mount geometry, as in :mod:`vibrosync.dynamics`.
+        Shaft mount geometry, as in :mod:`vibrosync.machine.dynamics`.
 
     Returns
     -------

@@ -28,17 +28,17 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from vibrosync.dynamics import (
+from vibrosync.integrate.kernel import combine, stage_state
+from vibrosync.integrate.status import Status
+from vibrosync.integrate.tableau import DOP853 as _TAB
+from vibrosync.integrate.tableau import N_STAGES
+from vibrosync.machine.dynamics import (
     IDX_DISPLACEMENTS,
     IDX_DPHI,
     IDX_PHI,
     IDX_SWINGS,
     machine_rhs,
 )
-from vibrosync.integrate.kernel import combine, stage_state
-from vibrosync.integrate.status import Status
-from vibrosync.integrate.tableau import DOP853 as _TAB
-from vibrosync.integrate.tableau import N_STAGES
 
 __all__ = [
     "SYSTEM_MACHINE",
@@ -88,8 +88,8 @@ STATUS_MAX_STEPS = int(Status.MAX_STEPS)
 #: averaging's period map, the right-hand side): their cached code goes when any of the
 #: files in _CACHE_DEPS changes.
 _CACHE_DEPENDENTS = ("dop853.", "dynamics.", "averaging.", "kernel.")
-_CACHE_DEPS = ("dynamics.py", "motors.py", "averaging.py", "integrate/dop853.py",
-               "integrate/kernel.py", "integrate/tableau.py")
+_CACHE_DEPS = ("machine/dynamics.py", "machine/motors.py", "averaging.py",
+               "integrate/dop853.py", "integrate/kernel.py", "integrate/tableau.py")
 _cache_checked = False
 
 
@@ -119,7 +119,7 @@ def _drop_stale_cache() -> None:
         except OSError:
             return
     digest = h.hexdigest()
-    dirs = [pkg / "__pycache__", pkg / "integrate" / "__pycache__"]
+    dirs = [pkg / d / "__pycache__" for d in (".", "integrate", "machine")]
     if os.environ.get("NUMBA_CACHE_DIR"):
         dirs.append(Path(os.environ["NUMBA_CACHE_DIR"]))
     for d in dirs:

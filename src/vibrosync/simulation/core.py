@@ -1,0 +1,218 @@
+"""simulate(): one run of the machine with its motors (Section 7)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from vibrosync.machine.dynamics import N_MECH, STATE_NAMES, Mount, check_mechanics, pack_params
+from vibrosync.machine.sizing import (
+    linear_steady_state,
+    motor_inertias,
+    operating_speeds,
+    resolve_motors,
+    with_motor_inertia,
+)
+from vibrosync.params import ParameterError, Params
+from vibrosync.simulation.backends import _run_compiled, _run_scipy
+from vibrosync.simulation.events import Kick
+from vibrosync.simulation.result import SimulationResult
+
+__all__ = ["simulate"]
+
+
+def _positive(name: str, value: Any, unit: str) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} = {value!r}: expected a number (unit: {unit})") from None
+    if not (math.isfinite(v) and v > 0):
+        raise ParameterError(f"{name} = {value!r}: must be finite and > 0 (unit: {unit})")
+    return v
+
+
+def _initial_state(
+    params: Params, motors: tuple[Any, Any], initial_state: Any, n: int, mount: Mount
+) -> np.ndarray:
+    """The state at t = 0 (see :func:`simulate`, ``initial_state``)."""
+    y = np.zeros(n)
+    if isinstance(initial_state, str) or initial_state is None:
+        mode = initial_state or "steady"
+        if mode not in ("rest", "spin", "steady"):
+            raise ParameterError(
+                f"initial_state = {initial_state!r}: expected 'rest', 'spin', 'steady' or "
+                "an array"
+            )
+        if mode == "rest":
+            speeds = tuple(float(m.speed) if int(m.kind) == 0 else 0.0 for m in motors)
+            y[14], y[15] = speeds
+        else:
+            speeds = operating_speeds(params, motors, overloaded="nominal")
+            if mode == "spin":
+                y[14], y[15] = speeds
+            else:
+                y[:N_MECH] = linear_steady_state(params, speeds, mount=mount)
+        arr = y[:N_MECH].copy()
+    else:
+        arr = np.asarray(initial_state, dtype=float).ravel()
+        if arr.size == n:
+            y[:] = arr
+            arr = None
+        elif arr.size == N_MECH:
+            y[:N_MECH] = arr
+        else:
+            raise ParameterError(
+                f"initial_state has {arr.size} values: expected {N_MECH} (mechanical) or {n} "
+                "(with the motors' states)"
+            )
+    if arr is not None:
+        k = N_MECH
+        for i, m in enumerate(motors):
+            if m.n_states:
+                y[k:k + m.n_states] = np.asarray(m.initial_states(float(arr[14 + i])),
+                                                 dtype=float)
+                k += m.n_states
+    if not np.all(np.isfinite(y)):
+        j = int(np.flatnonzero(~np.isfinite(y))[0])
+        raise ParameterError(f"initial_state[{j}] = {y[j]!r}: must be finite")
+    for i, m in enumerate(motors):
+        if int(m.kind) == 0 and y[14 + i] != float(m.speed):
+            raise ParameterError(
+                f"initial_state: dphi{i + 1} = {y[14 + i]!r} differs from the ideal drive's "
+                f"prescribed speed {float(m.speed)!r} (unit: rad/s)"
+            )
+    return y
+
+
+def simulate(
+    params: Params,
+    *,
+    motors: Any = None,
+    t_end: float = 40.0,
+    events: Sequence[Kick] = (),
+    initial_state: Any = None,
+    rtol: float = 1e-8,
+    atol: float = 1e-10,
+    backend: str = "compiled",
+    exact_rotation: bool = True,
+    mount: Mount = "paper",
+    sample_dt: float = 1e-3,
+    max_step: float = math.inf,
+    progress: Callable[[float], None] | None = None,
+) -> SimulationResult:
+    """Simulate the machine from t = 0 to t_end (Section 7).
+
+    Parameters
+    ----------
+    params : Params
+        One (scalar) parameter set; n (frequency ratio) only enters theta = n phi1 - phi2.
+    motors : None, "kloss", "dq", "ideal" or (motor1, motor2)
+        None = "kloss": Table 2 motors sized to :func:`load_torques` (:func:`default_motors`).
+        A pair of :mod:`vibrosync.machine.motors` models or :class:`FreeRotor`.
+    t_end : float
+        End time, s.
+    events : sequence of Kick
+        Phase perturbations, e.g. ``(paper_kick(),)``.
+    initial_state : None, "steady", "spin", "rest" or array
+        The paper does not say how its runs start.  None = "steady" (default): rotors at
+        phases 0 turning at their operating speeds (:func:`operating_speeds`), bodies on
+        the closed-form linear steady state for those speeds
+        (:func:`linear_steady_state`), so that the run starts near its operating point
+        without a long free-vibration transient or a passage through resonances.
+        "spin": rotors at the operating speeds, bodies at rest.  "rest": everything at
+        rest at static equilibrium, phases 0 (ideal drives at their speed): a start-up
+        through the resonances, where sized Table 2 motors can be captured (Sommerfeld
+        effect).  Motor states: ``initial_states(speed)``.  Array: 16 mechanical values
+        [q, qdot] (motor states then from initial_states at those speeds) or the full
+        state.
+    rtol, atol : float
+        Integrator tolerances (error per step, DOP853 norm).
+    backend : "compiled" or "scipy"
+    exact_rotation : bool
+        Exact R(psi2) (default) or the linearized form of Eq. 7.
+    mount : "paper" or "eq1"
+        Shaft mount geometry (:mod:`vibrosync.machine.dynamics`); default "paper".
+    sample_dt : float
+        Output sampling interval, s (dense output, not a step size).
+    max_step : float
+        Largest step, s.
+    progress : callable, optional
+        Called with the simulated time (s) about once per simulated second.
+
+    Returns
+    -------
+    SimulationResult
+    """
+    if not isinstance(params, Params):
+        raise ParameterError(f"params: expected a Params, got {type(params).__name__}")
+    check_mechanics(params, mount)
+    t_end = _positive("t_end", t_end, "s")
+    rtol = _positive("rtol", rtol, "1")
+    atol = _positive("atol", atol, "1")
+    sample_dt = _positive("sample_dt", sample_dt, "s")
+    max_step = _positive("max_step", max_step, "s") if math.isfinite(max_step) else math.inf
+    if backend not in ("compiled", "scipy"):
+        raise ParameterError(f"backend = {backend!r}: expected 'compiled' or 'scipy'")
+    events = tuple(events)
+    for ev in events:
+        if not isinstance(ev, Kick):
+            raise ParameterError(f"events: {ev!r} is not a Kick")
+        if ev.t >= t_end:
+            raise ParameterError(f"Kick.t = {ev.t!r}: must be < t_end = {t_end!r} (unit: s)")
+    pair = resolve_motors(params, motors)
+    n_states = [int(m.n_states) for m in pair]
+    n = N_MECH + sum(n_states)
+    y0 = _initial_state(params, pair, initial_state, n, mount)
+    machine = with_motor_inertia(params, pair)  # the rotors carry the motors' own rotors
+    P = pack_params(machine, exact_rotation=exact_rotation, mount=mount)
+
+    m_out = int(math.floor(t_end / sample_dt + 1e-9)) + 1
+    t_out = np.arange(m_out) * sample_dt
+    if t_end - t_out[-1] > 1e-9 * sample_dt:
+        t_out = np.append(t_out, t_end)
+    out = np.full((t_out.size, n + 2), np.nan)
+    kicks = sorted(events, key=lambda k: k.t)
+
+    run = _run_compiled if backend == "compiled" else _run_scipy
+    status, t_fail, k_out, stats, message = run(
+        machine, P, pair, n_states, y0, t_end, kicks, t_out, out, rtol, atol, max_step,
+        exact_rotation, mount, progress,
+    )
+    data = _dataset(params, pair, n_states, t_out[:k_out], out[:k_out])
+    options = {
+        "backend": backend, "rtol": rtol, "atol": atol, "exact_rotation": bool(exact_rotation),
+        "mount": mount, "sample_dt": sample_dt, "t_end": t_end,
+        "max_step": None if math.isinf(max_step) else max_step,
+        "motor_inertia": list(motor_inertias(pair)),
+    }
+    return SimulationResult(
+        data=data, stats=stats, status=status, message=message, t_fail=t_fail, params=params,
+        motors=tuple(pair), events=tuple(kicks), options=options,
+    )
+
+
+def _dataset(params, pair, n_states, t, arr) -> xr.Dataset:
+    n = N_MECH + sum(n_states)
+    units = {"x1": "m", "y1": "m", "psi1": "rad", "x2": "m", "y2": "m", "psi2": "rad",
+             "phi1": "rad", "phi2": "rad"}
+    data: dict[str, Any] = {}
+    for j, name in enumerate(STATE_NAMES):
+        base = name[1:] if j >= 8 else name
+        u = units[base] + ("/s" if j >= 8 else "")
+        data[name] = ("t", arr[:, j], {"units": u})
+    data["Te1"] = ("t", arr[:, n], {"units": "N*m", "long_name": "torque on EB1"})
+    data["Te2"] = ("t", arr[:, n + 1], {"units": "N*m", "long_name": "torque on EB2"})
+    theta = params.n * arr[:, 6] - arr[:, 7]
+    data["theta"] = ("t", theta, {"units": "rad", "long_name": "n phi1 - phi2 (continuous)"})
+    k = N_MECH
+    for i in range(len(pair)):
+        if n_states[i]:
+            dims = ("t", f"motor{i + 1}_state")
+            data[f"motor{i + 1}_states"] = (dims, arr[:, k:k + n_states[i]])
+            k += n_states[i]
+    ds = xr.Dataset(data, coords={"t": ("t", t, {"units": "s"})})
+    return ds
