@@ -287,7 +287,7 @@ def build_params(preset_name: str, config: Path | None, sets: Sequence[str] | No
 
 def build_motors(params: Params, kind: str, overrides: dict[str, float]) -> tuple[Any, Any]:
     """The Table 2 motors of ``kind`` sized to ``params`` with ``overrides`` applied."""
-    from vibrosync.motors import apply_motor_overrides
+    from vibrosync.machine.motors import apply_motor_overrides
     from vibrosync.simulation import default_motors
 
     pair = default_motors(params, kind=kind)
@@ -410,7 +410,7 @@ def _emit(
 def _check_physical(params: Params) -> None:
     """The limits the simulator applies (a bare IB of positive mass and inertia), so that
     no command prints numbers for a machine that cannot exist."""
-    from vibrosync.dynamics import check_mechanics
+    from vibrosync.machine.dynamics import check_mechanics
 
     check_mechanics(params)
 
