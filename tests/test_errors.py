@@ -378,3 +378,28 @@ def test_a_bug_keeps_its_traceback(monkeypatch) -> None:
     res = runner.invoke(app, ["modes"])
     assert isinstance(res.exception, ZeroDivisionError)
     assert "error:" not in (res.stderr or "")
+
+
+def test_reproduce_progress_names_stage_i_of_n_with_elapsed_time_and_estimate(
+    tmp_path: Path, monkeypatch
+) -> None:
+    from vibrosync import report
+
+    def fake(out, *, quick, progress):
+        for i, (name, title) in enumerate((("modal", "Modes"), ("fig2", "Fig. 2"))):
+            progress(name, "start", index=i, total=3, title=title)
+            progress(name, "ok", wall_s=0.01, message="")
+        progress("write", "start", index=2, total=3, title="Write report")
+        progress("write", "failed", wall_s=0.0, message="disk trouble")
+
+    monkeypatch.setattr(report, "reproduce", fake)
+    monkeypatch.setenv("VIBROSYNC_PROGRESS", "1")
+    res = runner.invoke(app, ["reproduce", "--quick", "--out", str(tmp_path / "out")])
+    assert res.exit_code == 0, res.output
+    lines = res.stderr.splitlines()
+    assert lines[0].startswith("stage 1 of 3: Modes (elapsed ")
+    assert lines[2].startswith("stage 2 of 3: Fig. 2 (elapsed ") and "left (rough)" in lines[2]
+    assert lines[-1].strip().startswith("write: failed in 0 s: disk trouble")
+    monkeypatch.delenv("VIBROSYNC_PROGRESS")
+    quiet = runner.invoke(app, ["reproduce", "--quick", "--out", str(tmp_path / "out")])
+    assert quiet.stderr == ""  # not a terminal: progress stays off
