@@ -51,6 +51,8 @@ class Case:
     #: send SIGINT this many seconds after ``interrupt_when`` holds (or after start)
     interrupt_after: float | None = None
     interrupt_when: str | None = None  # a path (relative) whose existence arms the timer
+    #: remount the tmpfs read-only after the setup (files written, then the disk locked)
+    remount_ro: bool = False
     timeout: float = 180.0
 
 
@@ -72,6 +74,14 @@ def _store(tmp: Path) -> None:
     from vibrosync.sweep import Grid, sweep
 
     sweep(preset("fig8"), Grid({"kpsi1": [2e4, 5e4, 8e4]}), quantity="H1", store=tmp / "s.zarr")
+
+
+def _store_in_mount(tmp: Path) -> None:
+    from vibrosync import preset
+    from vibrosync.sweep import Grid, sweep
+
+    sweep(preset("fig8"), Grid({"kpsi1": [2e4, 5e4, 8e4]}), quantity="H1",
+          store=tmp / "mnt" / "s.zarr")
 
 
 def _not_a_store(tmp: Path) -> None:
@@ -249,6 +259,10 @@ CASES: tuple[Case, ...] = (
       ("sweep", "--axis", "kpsi1=2e4:8e4:300", "--axis", "rl=0.5:6:300", "--quantity",
        "H1,zeta,theta_stable", "--chunk-size", "100", "--store", "{mnt}/s.zarr"), 1,
       "cannot write sweep store '{mnt}/s.zarr': No space left on device", mount="full:64k"),
+    C("sweep-resume-on-a-read-only-mount",
+      ("sweep", "--axis", "kpsi1=2e4,5e4,8e4", "--quantity", "H1", "--store", "{mnt}/s.zarr"),
+      1, "cannot write sweep store '{mnt}/s.zarr': Read-only file system", mount="full:1m",
+      setup=_store_in_mount, remount_ro=True),
     C("sweep-unreachable-scheduler", (*SWEEP_S, "--scheduler", "tcp://127.0.0.1:9"), 1,
       "cannot reach the Dask scheduler at 'tcp://127.0.0.1:9'", timeout=60.0),
     # -- sweep-plot --------------------------------------------------------------------
@@ -268,6 +282,10 @@ CASES: tuple[Case, ...] = (
     C("sweep-plot-out-in-a-missing-folder",
       ("sweep-plot", "{tmp}/s.zarr", "H1", "--out", "{tmp}/no/a.png"), 1,
       "cannot write image '{tmp}/no/a.png': No such folder", setup=_store),
+    C("sweep-plot-out-on-a-full-disk",
+      ("sweep-plot", "{tmp}/s.zarr", "H1", "--out", "{mnt}/a.png"), 1,
+      "cannot write image '{mnt}/a.png': No space left on device", setup=_store,
+      mount="full:16k", absent=("mnt/a.png",)),
     C("sweep-plot-out-on-a-read-only-mount",
       ("sweep-plot", "{tmp}/s.zarr", "H1", "--out", "{mnt}/a.png"), 1,
       "cannot write image '{mnt}/a.png': Read-only file system", setup=_store, mount="ro"),
@@ -292,6 +310,9 @@ CASES: tuple[Case, ...] = (
     # -- reproduce (checked before the first stage, except the full disk) --------------
     C("reproduce-out-is-a-file", ("reproduce", "--quick", "--out", "{tmp}/out"), 1,
       "cannot write --out folder '{tmp}/out': Exists and is not a folder",
+      setup=_write("out", "keep me\n"), unchanged=("out",)),
+    C("reproduce-out-below-a-file", ("reproduce", "--quick", "--out", "{tmp}/out/rep"), 1,
+      "cannot write --out folder '{tmp}/out/rep': Not a directory",
       setup=_write("out", "keep me\n"), unchanged=("out",)),
     C("reproduce-out-on-a-read-only-mount", ("reproduce", "--quick", "--out", "{mnt}/rep"), 1,
       "cannot write --out folder '{mnt}/rep': Read-only file system", mount="ro"),
@@ -393,6 +414,9 @@ def run_case(case: Case, tmp: Path, mount_refused: str | None) -> Outcome:
     try:
         if case.setup is not None:
             case.setup(tmp)
+        if case.remount_ro:
+            subprocess.run(["mount", "-o", "remount,ro", str(mnt)], check=True,
+                           capture_output=True)
         before = {p: (tmp / p).read_bytes() for p in case.unchanged}
         argv = [a.replace("{tmp}", str(tmp)).replace("{mnt}", str(mnt)) for a in case.argv]
         proc = subprocess.Popen([sys.executable, "-m", "vibrosync.cli", *argv], env=_env(),
