@@ -59,7 +59,7 @@ def test_every_package_exception_is_a_vibrosync_error() -> None:
     names = {c.__name__ for c in found}
     assert {"ParameterError", "MotorParameterError", "AveragingError", "SimulationError",
             "SweepError", "StoreMismatchError", "CliError", "OutputError",
-            "SchedulerError", "Interrupted", "RunFailed"} <= names
+            "SchedulerError", "RunFailed"} <= names
 
 
 def test_every_package_warning_is_a_vibrosync_warning() -> None:
@@ -95,7 +95,7 @@ def test_exit_codes_by_kind() -> None:
     assert errors.OutputError("x").exit_code == 1
     assert errors.SimulationError("x").exit_code == 1
     assert errors.SchedulerError("x").exit_code == 1
-    assert errors.Interrupted("x").exit_code == 130
+    assert errors.EXIT_INTERRUPTED == 130
     assert str(errors.OutputError("cannot write x")) == "cannot write x"
 
 

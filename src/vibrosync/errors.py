@@ -3,7 +3,9 @@
 Every error the package raises on purpose is a :class:`VibrosyncError`; the command line
 turns each into one line on stderr and an exit code chosen by its class
 (:attr:`VibrosyncError.exit_code`): 2 for bad input (the user can fix the command), 1 for
-a run that failed (I/O, a simulation or sweep that could not finish).  Anything else that
+a run that failed (I/O, a simulation or sweep that could not finish).  Ctrl-C stays a
+``KeyboardInterrupt`` in the library (what completed is kept: sweeps resume from their
+store); the command line reports it in one line with exit code 130.  Anything else that
 escapes is a bug and keeps its traceback.
 
 The classes keep the built-in bases they always had (``ParameterError`` is a
@@ -24,7 +26,6 @@ the modules that used to define them (``vibrosync.params.ParameterError``, ...).
     |   +-- SimulationError                 a simulation ended early (status, t_fail)
     |   +-- SweepError                      a sweep could not continue (resumable)
     |   +-- SchedulerError                  the Dask scheduler cannot be reached
-    +-- Interrupted                         stopped by the user (Ctrl-C): exit 130
 
     VibrosyncWarning (UserWarning)
     +-- ResonanceWarning                    a closed form evaluated at or near a pole
@@ -45,7 +46,6 @@ __all__ = [
     "SimulationError",
     "SweepError",
     "SchedulerError",
-    "Interrupted",
     "VibrosyncWarning",
     "ResonanceWarning",
     "SingularWarning",
@@ -131,12 +131,6 @@ class SweepError(RunFailed):
 
 class SchedulerError(RunFailed):
     """The Dask scheduler given as the executor cannot be reached."""
-
-
-class Interrupted(VibrosyncError):
-    """The user stopped the run (Ctrl-C); what completed is kept (see the message)."""
-
-    exit_code = EXIT_INTERRUPTED
 
 
 class VibrosyncWarning(UserWarning):
