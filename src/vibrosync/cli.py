@@ -734,6 +734,7 @@ def sweep_cmd(
     _require_scalar(params)
     if overrides and not simulate:
         raise CliError("motor data (motorN.FIELD) apply only to a sweep with --simulate")
+    _check_physical(params)  # the base set; points a simulation refuses are point errors
     from vibrosync import sweep as sweep_mod
     from vibrosync.quantities import closed_form
 
