@@ -403,3 +403,20 @@ def test_reproduce_progress_names_stage_i_of_n_with_elapsed_time_and_estimate(
     monkeypatch.delenv("VIBROSYNC_PROGRESS")
     quiet = runner.invoke(app, ["reproduce", "--quick", "--out", str(tmp_path / "out")])
     assert quiet.stderr == ""  # not a terminal: progress stays off
+
+
+def test_inertia_below_the_exciters_share_is_flagged_in_the_closed_forms(tmp_path: Path) -> None:
+    # rl = 6 (Fig. 7 plots rl up to 6) puts the shafts 4.9 m from the IB centroid: the two
+    # 3 kg exciters alone then carry 152 kg*m^2 > J2 = 60.  The simulator refuses the set
+    # (check_mechanics); the closed forms evaluate it as the paper does, and say so.
+    res = runner.invoke(app, ["sync", "--preset", "fig8", "--set", "rl=6", "--json"])
+    assert res.exit_code == 0
+    (note,) = json.loads(res.stdout)["warnings"]
+    assert note.startswith("J2 = 60.0: must exceed the EBs' share") and "= 151.729" in note
+    sim = runner.invoke(app, ["simulate", "--t-end", "0.5", "--set", "rl=6"])
+    assert sim.exit_code == 2 and "J2 = 60.0: must exceed the EBs' share" in sim.stderr
+    sweep = runner.invoke(app, ["sweep", "--axis", "rl=1,2,6", "--quantity", "H1", "--store",
+                                str(tmp_path / "s.zarr"), "--json"])
+    data = json.loads(sweep.stdout)
+    assert data["status"] == {"ok": 3}
+    assert data["warnings"][0].startswith("1 of 3 points describe no possible body")

@@ -158,8 +158,6 @@ CASES: tuple[Case, ...] = (
     C("sweep-base-set-ib-lighter-than-its-exciters",
       (*SWEEP_Q, "--axis", "kpsi1=2e4,3e4", "--set", "M2=5"), 2,
       "M2 = 5.0: must exceed mo1 + mo2 = 6.0", absent=("s.zarr",)),
-    C("sync-ib-inertia-below-the-exciters-share", ("sync", "--set", "rl=6", "--set", "J2=1"), 2,
-      "J2 = 1.0: must exceed the EBs' share"),
     C("lock-range-ib-lighter-than-its-exciters", ("lock-range", "--set", "mo1=1e6"), 2,
       "must exceed mo1 + mo2 = 2000000.0"),
     C("response-zero-speed", ("response", "--set", "wm=0"), 2,

@@ -407,12 +407,26 @@ def _emit(
         _print_warnings(notes or ())
 
 
-def _check_physical(params: Params) -> None:
-    """The limits the simulator applies (a bare IB of positive mass and inertia), so that
-    no command prints numbers for a machine that cannot exist."""
+def _check_physical(params: Params) -> list[str]:
+    """The simulator's limits on the machine (:func:`~vibrosync.machine.dynamics.
+    check_mechanics`), applied in every command.
+
+    A bare IB of no mass (M2 <= mo1 + mo2; M2 includes the EBs, Section 2) is refused.  A
+    J2 below the EBs' share is flagged, not refused: the closed forms treat rl and J2 as
+    independent, as the paper's Fig. 6-7 do (rl up to 6), while the simulator refuses
+    such a set.  Returns the warnings.
+    """
+    from vibrosync.errors import ParameterError
     from vibrosync.machine.dynamics import check_mechanics
 
-    check_mechanics(params)
+    try:
+        check_mechanics(params)
+    except ParameterError as exc:
+        if exc.field_name != "J2":
+            raise
+        return [f"{exc}: no body has this inertia, the simulator refuses the set; the closed "
+                "forms are evaluated as in the paper"]
+    return []
 
 
 # ---------------------------------------------------------------------- commands
@@ -449,11 +463,12 @@ def modes_cmd(
 ) -> None:
     """Natural frequencies of the x, y and psi chains (Eq. 11-14), rad/s."""
     params = _scalar_params(preset_name, config, sets)
-    _check_physical(params)
+    limits = _check_physical(params)
     from vibrosync.modal import natural_frequencies
 
     data = {d: natural_frequencies(params, d).tolist() for d in ("x", "y", "psi")}
-    _emit("natural frequencies, rad/s (Eq. 14)", data, dict.fromkeys(data, "rad/s"), as_json)
+    units = dict.fromkeys(data, "rad/s")
+    _emit("natural frequencies, rad/s (Eq. 14)", data, units, as_json, limits or None)
 
 
 @app.command("response", short_help="Steady-state amplitudes, zeta, TSR and poles (Eq 10, 15).")
@@ -467,7 +482,7 @@ def response_cmd(
 ) -> None:
     """Steady-state amplitudes Y1, Y2, X1, X2, zeta (Eq. 10, 15), TSR and poles."""
     params = _scalar_params(preset_name, config, sets)
-    _check_physical(params)
+    limits = _check_physical(params)
     from vibrosync.response import (
         amplitudes,
         damped_amplitudes,
@@ -492,7 +507,7 @@ def response_cmd(
     units = {k: ("1" if k.startswith(("zeta", "tsr")) else "m") for k in data}
     units["poles"] = "rad/s"
     title = f"steady-state response ({conv} convention; *_damped: exact damped FRF)"
-    _emit(title, data, units, as_json, notes)
+    _emit(title, data, units, as_json, limits + notes)
 
 
 @app.command("sync", short_help="Synchronization: A, B, H1, stable phase difference (Eq 20-27).")
@@ -506,7 +521,7 @@ def sync_cmd(
 ) -> None:
     """Synchronization theory: A, B (Eq. 22), H1 (Eq. 26), stable phase difference (Eq. 27)."""
     params = _scalar_params(preset_name, config, sets)
-    _check_physical(params)
+    limits = _check_physical(params)
     from vibrosync.synchronization import sync_coefficients
 
     conv = convention.value
@@ -524,7 +539,7 @@ def sync_cmd(
     units = dict.fromkeys(("A", "B", "H1"), "1")
     units.update(dict.fromkeys(("chi", "theta_stable", "theta_unstable"), "rad"))
     units["capture_torque"] = "N*m"
-    _emit(f"synchronization ({conv} convention)", data, units, as_json, notes)
+    _emit(f"synchronization ({conv} convention)", data, units, as_json, limits + notes)
 
 
 def _check_t_end(t_end: float, option: str = "--t-end") -> None:
@@ -734,7 +749,7 @@ def sweep_cmd(
     _require_scalar(params)
     if overrides and not simulate:
         raise CliError("motor data (motorN.FIELD) apply only to a sweep with --simulate")
-    _check_physical(params)  # the base set; points a simulation refuses are point errors
+    notes = _check_physical(params)  # the base set; a simulation refuses its bad points
     from vibrosync import sweep as sweep_mod
     from vibrosync.quantities import closed_form
 
@@ -787,12 +802,15 @@ def sweep_cmd(
     status = ds["status"].values.ravel().astype(str)
     counts = {str(k): int(v) for k, v in zip(*np.unique(status, return_counts=True), strict=True)}
     failures = _failure_summary(status, ds["message"].values.ravel())
+    if not simulate:
+        notes += _impossible_points(params, grid)
     data = {
         "store": str(store),
         "dims": {k: int(v) for k, v in ds.sizes.items()},
         "variables": [str(v) for v in ds.data_vars],
         "status": counts,
         "failures": failures,
+        "warnings": notes,
     }
     if as_json:
         _print_json(data)
@@ -805,6 +823,7 @@ def sweep_cmd(
     ]
     rows += [(f"{f['status']} x{f['count']}", f["message"], "") for f in failures]
     _print_table(f"sweep stored in {store}", rows)
+    _print_warnings(notes)
 
 
 #: Distinct failure messages listed in the sweep summary.
@@ -821,6 +840,21 @@ def _failure_summary(status: np.ndarray, message: np.ndarray) -> list[dict[str, 
         pairs[key] = pairs.get(key, 0) + 1
     ranked = sorted(pairs.items(), key=lambda kv: -kv[1])[:_MAX_FAILURES_SHOWN]
     return [{"status": s, "message": m, "count": c} for (s, m), c in ranked]
+
+
+def _impossible_points(params: Params, grid: Any) -> list[str]:
+    """A warning when closed-form grid points describe no possible body (the simulator's
+    limits, :func:`~vibrosync.machine.dynamics.mechanics_violations`); their values are
+    kept, as the paper's maps keep them."""
+    from vibrosync.machine.dynamics import mechanics_violations
+
+    bad, reason = mechanics_violations(params.replace(**grid.broadcast_values()))
+    n_bad = int(np.count_nonzero(bad))
+    if not n_bad:
+        return []
+    first = str(reason[bad].flat[0])
+    return [f"{n_bad} of {grid.size} points describe no possible body (first: {first}); "
+            "the simulator refuses them, their closed-form values are kept as in the paper"]
 
 
 def _check_store(store: Path) -> None:

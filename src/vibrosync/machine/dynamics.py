@@ -71,6 +71,7 @@ __all__ = [
     "shaft_positions",
     "pack_params",
     "check_mechanics",
+    "mechanics_violations",
     "machine_rhs",
     "mass_matrix",
     "energy",
@@ -166,6 +167,35 @@ def _mount_sign(mount: str) -> float:
     raise ParameterError(f"mount = {mount!r}: expected 'paper' or 'eq1'", field_name="mount")
 
 
+def _inertia_share(params: Params, m2: Any) -> Any:
+    """The EBs' share of J2, sum mo_i (l^2 + r^2) + m2 |c|^2 with c = -(mo1 s1 + mo2 s2)/m2
+    the bare IB's centroid offset; the same for both mounts (|s_i| and the angle between
+    s1 and s2 do not depend on the sign of the y component).  Broadcasts over arrays."""
+    l, b1, b2 = params.l, params.beta1, params.beta2
+    cx = params.mo1 * l * np.cos(b1) + params.mo2 * l * np.cos(b2)
+    cy = params.mo1 * l * np.sin(b1) + params.mo2 * l * np.sin(b2)
+    return (params.mo1 + params.mo2) * (l**2 + params.r**2) + (cx**2 + cy**2) / m2
+
+
+def mechanics_violations(params: Params) -> tuple[np.ndarray, np.ndarray]:
+    """Where a (possibly array-valued) set describes no possible body: the limits of
+    :func:`check_mechanics`, point by point.
+
+    Returns ``(bad, reason)`` broadcast to ``params.shape``: a boolean mask and a short
+    text per point ("" where the set is possible).
+    """
+    m2 = np.asarray(params.M2 - params.mo1 - params.mo2, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        need = np.asarray(_inertia_share(params, np.where(m2 > 0, m2, 1.0)), dtype=float)
+    shape = params.shape
+    light = np.broadcast_to(m2 <= 0, shape)
+    thin = np.broadcast_to(~light & (np.asarray(params.J2) <= need), shape)
+    reason = np.full(shape, "", dtype=object)
+    reason[thin] = "J2 must exceed the EBs' share sum mo_i (l^2 + r^2) + m2 |c|^2 (unit: kg*m^2)"
+    reason[light] = "M2 must exceed mo1 + mo2 (M2 includes the EBs, Section 2) (unit: kg)"
+    return light | thin, reason
+
+
 def check_mechanics(params: Params, mount: Mount = "paper") -> None:
     """Raise ParameterError unless ``params`` is a scalar set describing a possible body.
 
@@ -176,6 +206,7 @@ def check_mechanics(params: Params, mount: Mount = "paper") -> None:
         raise ParameterError(
             f"the simulator takes one parameter set, got array fields of shape {params.shape}"
         )
+    _mount_sign(mount)
     m2 = params.M2 - params.mo1 - params.mo2
     if m2 <= 0:
         raise ParameterError(
@@ -183,9 +214,7 @@ def check_mechanics(params: Params, mount: Mount = "paper") -> None:
             "(M2 includes the EBs, Section 2) (unit: kg)",
             field_name="M2",
         )
-    s1, s2 = shaft_positions(params, mount)
-    c = -(params.mo1 * s1 + params.mo2 * s2) / m2
-    need = (params.mo1 + params.mo2) * (params.l**2 + params.r**2) + m2 * float(c @ c)
+    need = float(_inertia_share(params, m2))
     if params.J2 <= need:
         raise ParameterError(
             f"J2 = {params.J2!r}: must exceed the EBs' share sum mo_i (l^2 + r^2) + m2 |c|^2 "
