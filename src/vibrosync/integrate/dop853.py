@@ -88,7 +88,7 @@ STATUS_MAX_STEPS = int(Status.MAX_STEPS)
 #: averaging's period map, the right-hand side): their cached code goes when any of the
 #: files in _CACHE_DEPS changes.
 _CACHE_DEPENDENTS = ("dop853.", "dynamics.", "averaging.", "kernel.")
-_CACHE_DEPS = ("machine/dynamics.py", "machine/motors.py", "averaging.py",
+_CACHE_DEPS = ("machine/dynamics.py", "machine/motor_kernels.py", "averaging.py",
                "integrate/dop853.py", "integrate/kernel.py", "integrate/tableau.py")
 _cache_checked = False
 

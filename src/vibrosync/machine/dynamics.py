@@ -53,7 +53,8 @@ from typing import Any, Literal
 import numba
 import numpy as np
 
-from vibrosync.machine.motors import KIND_FREE, motor_derivs, motor_torque
+from vibrosync.machine.motor_kernels import motor_derivs, motor_torque
+from vibrosync.machine.motor_models import KIND_FREE
 from vibrosync.params import ParameterError, Params
 
 __all__ = [
