@@ -18,7 +18,7 @@ import time
 
 import numpy as np
 
-from vibrosync import averaging as av
+from vibrosync.analysis import averaging as av
 from vibrosync.params import preset
 from vibrosync.simulation import default_motors
 

@@ -37,8 +37,9 @@ LAYERS: dict[str, int] = {
     # 4: simulation
     "vibrosync.simulation": 4,
     # 5: analysis built on simulations
-    "vibrosync.averaging": 5,
-    "vibrosync.locking": 5,
+    "vibrosync.analysis": 5,
+    "vibrosync.averaging": 5,  # deprecated path of vibrosync.analysis.averaging
+    "vibrosync.locking": 5,  # deprecated path of vibrosync.analysis.locking
     # 6: sweeps
     "vibrosync.quantities": 6,
     "vibrosync.sweep": 6,
@@ -115,7 +116,9 @@ def test_the_walk_sees_a_lazy_import(tmp_path):
 
 
 @pytest.mark.parametrize("old, new", [("motors", "machine.motors"),
-                                      ("dynamics", "machine.dynamics")])
+                                      ("dynamics", "machine.dynamics"),
+                                      ("averaging", "analysis.averaging"),
+                                      ("locking", "analysis.locking")])
 def test_moved_modules_keep_their_old_path_for_one_release(old, new):
     import importlib
     import sys

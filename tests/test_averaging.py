@@ -23,7 +23,7 @@ import math
 import numpy as np
 import pytest
 
-from vibrosync import averaging as av
+from vibrosync.analysis import averaging as av
 from vibrosync.machine.motors import IdealDrive, KlossMotor
 from vibrosync.params import preset
 from vibrosync.synchronization import sync_coefficients
@@ -244,7 +244,7 @@ def test_stable_states_lie_on_the_falling_branch(realistic_results):
 
 
 def _probe(p, motors, res, t_end=150.0):
-    from vibrosync.locking import LockProbe
+    from vibrosync.analysis.locking import LockProbe
     from vibrosync.simulation import simulate
 
     k = int(np.argmin(np.abs(np.angle(np.exp(1j * (res.thetas - res.theta_center))))))
@@ -267,7 +267,7 @@ def _probe(p, motors, res, t_end=150.0):
 @pytest.mark.parametrize("name", ["fig8", "fig9"])
 @pytest.mark.slow
 def test_predicted_locking_range_matches_simulation(realistic_results, name):
-    from vibrosync.locking import bracket_lock_range
+    from vibrosync.analysis.locking import bracket_lock_range
 
     p, m, res = realistic_results[name]
     probe = _probe(p, m, res)

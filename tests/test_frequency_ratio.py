@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vibrosync.averaging import mechanical_coupling
+from vibrosync.analysis.averaging import mechanical_coupling
 from vibrosync.machine import motors as vm
 from vibrosync.machine.dynamics import check_mechanics
 from vibrosync.modal import chain

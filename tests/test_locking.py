@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from vibrosync.locking import LockProbe, adler_theta, bracket_lock_range, fit_adler
+from vibrosync.analysis.locking import LockProbe, adler_theta, bracket_lock_range, fit_adler
 
 THETA_C, C, H = 0.9, 47.5, 0.03  # a range 47.47..47.53 (Hz-like), SPD 0.9 rad
 

@@ -56,10 +56,10 @@ _LAZY = {
     "default_motors": "simulation",
     "SimulationResult": "simulation",
     # locking range, numerical averaging
-    "bracket_lock_range": "locking",
-    "simulated_lock_range": "locking",
-    "averaged_phase_dynamics": "averaging",
-    "mechanical_coupling": "averaging",
+    "bracket_lock_range": "analysis.locking",
+    "simulated_lock_range": "analysis.locking",
+    "averaged_phase_dynamics": "analysis.averaging",
+    "mechanical_coupling": "analysis.averaging",
     # sweeps (the function itself is vibrosync.sweep.sweep: the submodule owns the name)
     "Grid": "sweep",
     "MonteCarlo": "sweep",

@@ -634,7 +634,7 @@ def lock_range_cmd(
     """Locking range of a motor parameter by bracketing simulations, with the Adler fit."""
     params, overrides = build_inputs(preset_name, config, sets)
     _require_scalar(params)
-    from vibrosync.locking import simulated_lock_range
+    from vibrosync.analysis.locking import simulated_lock_range
 
     if motor is MotorChoice.ideal:
         raise CliError("--motor ideal: ideal drives cannot be detuned into or out of lock")

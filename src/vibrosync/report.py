@@ -1170,7 +1170,7 @@ def _stage_avg(run: _Run, name: str, suffix: str, motors: str) -> None:
     """Locked states from the numerically averaged full model (vibrosync.averaging)."""
     if motors not in run.cfg.avg_models:
         raise _Unavailable(f"skipped in the quick run (motor model {motors!r})")
-    av = _need("averaging", "averaged_phase_dynamics")
+    av = _need("analysis.averaging", "averaged_phase_dynamics")
     sim = _need("simulation", "default_motors")
     p = preset(name)
     thetas = np.linspace(0.0, TWO_PI, run.cfg.n_avg_theta, endpoint=False)
@@ -1234,7 +1234,7 @@ def _stage_beyond(run: _Run) -> None:
     """Locking range of motor 2's supply by simulation (vibrosync.locking), with the Adler
     fit, beside numerical averaging and the closed form in both conventions; epsilon-size
     indicators; the first-order n = 1 theory against a simulation."""
-    lk = _need("locking", "simulated_lock_range")
+    lk = _need("analysis.locking", "simulated_lock_range")
     sync = _need("synchronization", "sync_coefficients", "vibrational_torques")
     sim = _need("simulation", "simulate", "default_motors")
     resp = _need("response", "steady_state", "amplitudes")
@@ -1317,7 +1317,7 @@ def _stage_beyond(run: _Run) -> None:
 
 def _beyond_fig7(run: _Run) -> dict[str, Any]:
     """Fig. 7 curves: closed form (both conventions) against numerical averaging."""
-    av = _need("averaging", "averaged_phase_dynamics")
+    av = _need("analysis.averaging", "averaged_phase_dynamics")
     sim = _need("simulation", "default_motors")
     sync = _need("synchronization", "sync_coefficients")
     from vibrosync import figures

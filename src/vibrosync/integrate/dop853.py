@@ -87,8 +87,8 @@ STATUS_MAX_STEPS = int(Status.MAX_STEPS)
 #: Modules whose compiled functions inline code of other files (the stepper, the
 #: averaging's period map, the right-hand side): their cached code goes when any of the
 #: files in _CACHE_DEPS changes.
-_CACHE_DEPENDENTS = ("dop853.", "dynamics.", "averaging.", "kernel.")
-_CACHE_DEPS = ("machine/dynamics.py", "machine/motor_kernels.py", "averaging.py",
+_CACHE_DEPENDENTS = ("dop853.", "dynamics.", "period_map.", "kernel.")
+_CACHE_DEPS = ("machine/dynamics.py", "machine/motor_kernels.py", "analysis/period_map.py",
                "integrate/dop853.py", "integrate/kernel.py", "integrate/tableau.py")
 _cache_checked = False
 
@@ -119,7 +119,7 @@ def _drop_stale_cache() -> None:
         except OSError:
             return
     digest = h.hexdigest()
-    dirs = [pkg / d / "__pycache__" for d in (".", "integrate", "machine")]
+    dirs = [pkg / d / "__pycache__" for d in (".", "integrate", "machine", "analysis")]
     if os.environ.get("NUMBA_CACHE_DIR"):
         dirs.append(Path(os.environ["NUMBA_CACHE_DIR"]))
     for d in dirs:

@@ -1,0 +1,431 @@
+"""Phase-locking range: bracketing search on the locked/unlocked edges and the Adler fit.
+
+Two exciters driven by real motors lock only while the residual torque difference between
+them (the detuning) stays inside the capture range of the coupling.  Inside that range the
+phase difference follows the classical phase-locking (Adler) law
+
+    theta(delta) = theta_c - arcsin((delta - c) / h),     |delta - c| <= h,
+
+with theta_c the phase difference with balanced motors (the SPD of the theory), c the centre
+of the range and h its half-width (Adler, Proc. IRE 34, 1946; Blekhman, *Synchronization in
+Science and Technology*, 1988, ch. 3).
+
+:func:`bracket_lock_range` finds the two edges of the locked interval of any detuning
+parameter by expanding a bracket from a locked start point and bisecting each edge (no blind
+scan); :func:`fit_adler` fits the law above to the locked points.  Both work on any callable
+``probe(delta) -> LockProbe``: a full simulation (:mod:`vibrosync.simulation`) or a model.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = [
+    "LockProbe",
+    "LockRange",
+    "AdlerFit",
+    "bracket_lock_range",
+    "fit_adler",
+    "adler_theta",
+    "simulated_lock_range",
+    "PARAMETER_ALIASES",
+]
+
+TWO_PI = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class LockProbe:
+    """Outcome of one evaluation of the detuning parameter.
+
+    Attributes
+    ----------
+    delta : float
+        Value of the detuning parameter (its own unit, e.g. Hz for a supply frequency).
+    locked : bool
+        Whether the phase difference is locked at this value.
+    theta : float or None
+        Locked phase difference in [0, 2 pi) [rad]; None when not locked.
+    drift : float
+        Mean drift rate of the phase difference [rad/s] (0 when locked).
+    error : str or None
+        Message when the evaluation failed (then ``locked`` is False).
+    """
+
+    delta: float
+    locked: bool
+    theta: float | None = None
+    drift: float = 0.0
+    error: str | None = None
+
+
+@dataclass(frozen=True)
+class AdlerFit:
+    """Least-squares fit of theta = theta_c - arcsin((delta - c)/h) to locked points.
+
+    Attributes
+    ----------
+    theta_center : float
+        theta_c, the phase difference at the centre of the range [rad, in [0, 2 pi)].
+    center : float
+        c, centre of the locking range [unit of delta].
+    half_width : float
+        h, half-width of the locking range [unit of delta].
+    rms : float
+        Root-mean-square residual of the fit [rad].
+    """
+
+    theta_center: float
+    center: float
+    half_width: float
+    rms: float
+
+
+@dataclass(frozen=True)
+class LockRange:
+    """Locked interval of a detuning parameter found by :func:`bracket_lock_range`.
+
+    Attributes
+    ----------
+    locked_min, locked_max : float
+        Smallest and largest locked values found; the true edges lie within ``tolerance``
+        outside them (between them and ``unlocked_below`` / ``unlocked_above``).
+    unlocked_below, unlocked_above : float or None
+        Nearest unlocked values found beyond each edge (None if the search hit its bound).
+    tolerance : float
+        Bracket width at which bisection stopped [unit of delta].
+    points : tuple of LockProbe
+        Every evaluation, in the order made.
+    fit : AdlerFit or None
+        Adler-law fit to the locked points (None when fewer than 3 locked points).
+    """
+
+    locked_min: float
+    locked_max: float
+    unlocked_below: float | None
+    unlocked_above: float | None
+    tolerance: float
+    points: tuple[LockProbe, ...] = field(repr=False)
+    fit: AdlerFit | None = None
+
+    @property
+    def width(self) -> float:
+        """Width of the locked interval found, locked_max - locked_min."""
+        return self.locked_max - self.locked_min
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON-ready summary (keys as printed by ``vibrosync lock-range --json``)."""
+        return {
+            "locked_min": self.locked_min,
+            "locked_max": self.locked_max,
+            "unlocked_below": self.unlocked_below,
+            "unlocked_above": self.unlocked_above,
+            "tolerance": self.tolerance,
+            "theta_center": None if self.fit is None else self.fit.theta_center,
+            "center": None if self.fit is None else self.fit.center,
+            "half_width": None if self.fit is None else self.fit.half_width,
+            "fit_rms": None if self.fit is None else self.fit.rms,
+            "points": [
+                {
+                    "delta": p.delta,
+                    "locked": p.locked,
+                    "theta": p.theta,
+                    "drift": p.drift,
+                    "error": p.error,
+                }
+                for p in sorted(self.points, key=lambda p: p.delta)
+            ],
+        }
+
+
+def adler_theta(delta: np.ndarray | float, theta_c: float, c: float, h: float) -> np.ndarray:
+    """theta = theta_c - arcsin((delta - c)/h), NaN outside |delta - c| <= h [rad]."""
+    u = (np.asarray(delta, dtype=float) - c) / h
+    with np.errstate(invalid="ignore"):
+        return theta_c - np.arcsin(np.where(np.abs(u) <= 1.0, u, np.nan))
+
+
+def _wrap_pi(a: np.ndarray) -> np.ndarray:
+    return (a + math.pi) % TWO_PI - math.pi
+
+
+def fit_adler(
+    delta: np.ndarray,
+    theta: np.ndarray,
+    *,
+    edges: tuple[float, float] | None = None,
+) -> AdlerFit:
+    """Fit the Adler law theta = theta_c - arcsin((delta - c)/h) to locked points.
+
+    theta is compared modulo 2 pi.  With ``edges`` (the bracketed ends of the locked range,
+    known to the bisection tolerance) c and h follow from them directly and only theta_c is
+    fitted: the circular mean of theta + arcsin(u), weighted by sqrt(1 - u^2) because the
+    law is steepest, and so least informative, at the edges.  Without ``edges`` all three
+    are fitted by nonlinear least squares (scipy.optimize.least_squares).
+    """
+    d = np.asarray(delta, dtype=float)
+    th = np.asarray(theta, dtype=float)
+    if d.size < 3:
+        raise ValueError(f"fit_adler needs at least 3 locked points, got {d.size}")
+
+    def theta_c_for(c: float, h: float) -> tuple[float, np.ndarray]:
+        u = np.clip((d - c) / h, -1.0, 1.0)
+        w = np.sqrt(np.maximum(1.0 - u * u, 0.0)) + 1e-12
+        tc = float(np.angle(np.sum(w * np.exp(1j * (th + np.arcsin(u))))))
+        return tc, _wrap_pi(th - (tc - np.arcsin(u)))
+
+    if edges is not None:
+        lo, hi = float(min(edges)), float(max(edges))
+        c, h = 0.5 * (lo + hi), max(0.5 * (hi - lo), float(np.max(np.abs(d - 0.5 * (lo + hi)))))
+        if h <= 0:
+            raise ValueError("fit_adler: the locked range has zero width")
+        tc, res = theta_c_for(c, h)
+    else:
+        from scipy.optimize import least_squares
+
+        lo, hi = float(d.min()), float(d.max())
+        span = max(hi - lo, 1e-300)
+
+        def unpack(x: np.ndarray) -> tuple[float, float]:
+            c = x[0] * span + 0.5 * (lo + hi)
+            return c, float(np.max(np.abs(d - c))) + span * math.exp(x[1])
+
+        def residual(x: np.ndarray) -> np.ndarray:
+            return theta_c_for(*unpack(x))[1]
+
+        sol = least_squares(residual, x0=[0.0, math.log(0.05)], method="trf")
+        c, h = unpack(sol.x)
+        tc, res = theta_c_for(c, h)
+    rms = float(np.sqrt(np.mean(res**2)))
+    return AdlerFit(theta_center=float(tc % TWO_PI), center=float(c), half_width=float(h), rms=rms)
+
+
+def _seek_lock(
+    ev: Callable[[float], LockProbe],
+    first: LockProbe,
+    step: float,
+    lo_b: float,
+    hi_b: float,
+    max_expand: int,
+) -> float | None:
+    """A locked point near an unlocked start, guided by the drift rate.
+
+    Outside the range the drift of theta varies smoothly with the detuning and vanishes
+    at the centre of the range (Adler: drift ~ sqrt((delta - c)^2 - h^2)), so secant steps
+    on the drift move towards the range; each step is limited to 8x the previous one and
+    falls back to doubling outward steps on both sides when the drift gives no direction.
+    """
+    x0, d0 = first.delta, first.drift
+    x1 = float(np.clip(x0 + step, lo_b, hi_b))
+    p1 = ev(x1)
+    if p1.locked:
+        return x1
+    x_prev, d_prev, x_cur, d_cur = x0, d0, x1, p1.drift
+    width = step
+    for k in range(max_expand):
+        slope = (d_cur - d_prev) / (x_cur - x_prev) if x_cur != x_prev else 0.0
+        if slope != 0.0 and math.isfinite(slope) and math.isfinite(d_cur):
+            x_new = x_cur - d_cur / slope
+            limit = 8.0 * max(width, abs(x_cur - x_prev))
+            x_new = x_cur + float(np.clip(x_new - x_cur, -limit, limit))
+        else:
+            x_new = x0 + (1 if k % 2 == 0 else -1) * step * 2 ** (k // 2 + 1)
+        x_new = float(np.clip(x_new, lo_b, hi_b))
+        width = abs(x_new - x_cur)
+        p = ev(x_new)
+        if p.locked:
+            return x_new
+        x_prev, d_prev, x_cur, d_cur = x_cur, d_cur, x_new, p.drift
+    return None
+
+
+def bracket_lock_range(
+    probe: Callable[[float], LockProbe],
+    start: float,
+    step: float,
+    *,
+    tolerance: float,
+    bounds: tuple[float, float] = (-math.inf, math.inf),
+    max_expand: int = 12,
+    n_interior: int = 5,
+    on_probe: Callable[[LockProbe], None] | None = None,
+) -> LockRange:
+    """Find the locked interval of a detuning parameter around ``start``.
+
+    The search (1) makes sure ``start`` is locked (if not, it follows the drift rate of the
+    phase difference towards its zero by secant steps, up to ``max_expand`` probes, and
+    continues from the first locked point), (2) walks
+    outwards on each side with doubling steps until an unlocked point (or a bound) is
+    found, (3) bisects each [locked, unlocked] bracket until it is narrower than
+    ``tolerance``, and (4) adds ``n_interior`` evenly spaced interior points for the
+    theta(delta) curve and fits the Adler law to all locked points.
+
+    Raises ValueError when no locked point is found.
+    """
+    if not (step > 0 and tolerance > 0):
+        raise ValueError(f"step = {step!r} and tolerance = {tolerance!r} must be > 0")
+    points: list[LockProbe] = []
+    cache: dict[float, LockProbe] = {}
+
+    def ev(x: float) -> LockProbe:
+        x = float(x)
+        if x in cache:
+            return cache[x]
+        try:
+            res = probe(x)
+        except Exception as exc:  # a failed point is recorded, never fatal
+            res = LockProbe(delta=x, locked=False, error=f"{type(exc).__name__}: {exc}")
+        if res.delta != x:
+            res = LockProbe(x, res.locked, res.theta, res.drift, res.error)
+        cache[x] = res
+        points.append(res)
+        if on_probe is not None:
+            on_probe(res)
+        return res
+
+    lo_b, hi_b = bounds
+    centre = float(np.clip(start, lo_b, hi_b))
+    first = ev(centre)
+    if not first.locked:
+        centre = _seek_lock(ev, first, step, lo_b, hi_b, max_expand)
+        if centre is None:
+            raise ValueError(
+                f"no locked point found in {max_expand} drift-guided probes from {start:g} "
+                f"(step {step:g})"
+            )
+
+    def walk(direction: int) -> tuple[float, float | None]:
+        locked_x = centre
+        s = step
+        for _ in range(max_expand):
+            x = locked_x + direction * s
+            if not (lo_b <= x <= hi_b):
+                x = hi_b if direction > 0 else lo_b
+                if x == locked_x:
+                    return locked_x, None
+                if ev(x).locked:
+                    return x, None
+                return locked_x, x
+            if ev(x).locked:
+                locked_x = x
+                s *= 2.0
+            else:
+                return locked_x, x
+        return locked_x, None
+
+    def bisect(locked_x: float, unlocked_x: float | None) -> tuple[float, float | None]:
+        if unlocked_x is None:
+            return locked_x, None
+        a, b = locked_x, unlocked_x
+        while abs(b - a) > tolerance:
+            mid = 0.5 * (a + b)
+            if ev(mid).locked:
+                a = mid
+            else:
+                b = mid
+        return a, b
+
+    hi_locked, hi_unlocked = bisect(*walk(+1))
+    lo_locked, lo_unlocked = bisect(*walk(-1))
+    if n_interior > 0 and hi_locked > lo_locked:
+        for x in np.linspace(lo_locked, hi_locked, n_interior + 2)[1:-1]:
+            ev(float(x))
+    locked_pts = [p for p in points if p.locked and p.theta is not None]
+    fit = None
+    if len(locked_pts) >= 3:
+        edges = (
+            lo_locked if lo_unlocked is None else 0.5 * (lo_locked + lo_unlocked),
+            hi_locked if hi_unlocked is None else 0.5 * (hi_locked + hi_unlocked),
+        )
+        fit = fit_adler(
+            np.array([p.delta for p in locked_pts]),
+            np.array([p.theta for p in locked_pts]),
+            edges=edges,
+        )
+    return LockRange(
+        locked_min=lo_locked,
+        locked_max=hi_locked,
+        unlocked_below=lo_unlocked,
+        unlocked_above=hi_unlocked,
+        tolerance=tolerance,
+        points=tuple(points),
+        fit=fit,
+    )
+
+
+# ---------------------------------------------------------------------- by simulation
+
+#: Short aliases of the detuning parameters of the Table 2 motors.
+PARAMETER_ALIASES = {"f1": "motor1.f_supply", "f2": "motor2.f_supply"}
+
+
+def _motor_parameter(name: str) -> tuple[int, str]:
+    full = PARAMETER_ALIASES.get(name, name)
+    head, _, attr = full.partition(".")
+    if head not in ("motor1", "motor2") or not attr:
+        raise ValueError(
+            f"parameter = {name!r}: expected f1, f2 or motor1.FIELD / motor2.FIELD "
+            "(e.g. motor2.f_supply, motor1.rated_torque)"
+        )
+    return int(head[-1]) - 1, attr
+
+
+def simulated_lock_range(
+    params: object,
+    *,
+    motors: object = "kloss",
+    parameter: str = "f2",
+    step: float | None = None,
+    tolerance: float | None = None,
+    t_end: float = 30.0,
+    window: float = 10.0,
+    n_interior: int = 5,
+    simulate_options: dict[str, object] | None = None,
+    on_probe: Callable[[LockProbe], None] | None = None,
+) -> LockRange:
+    """Locking range of a motor parameter found by full simulations (Section 7 model).
+
+    Each probe runs :func:`vibrosync.simulation.simulate` for ``t_end`` seconds (no kick)
+    with the chosen motor parameter replaced, and judges the lock on the last ``window``
+    seconds with :meth:`vibrosync.simulation.SimulationResult.lock`.  ``parameter`` is
+    ``"f2"`` (motor 2's supply frequency, Hz; the default), ``"f1"`` or any field of a
+    motor dataclass as ``"motor1.rated_torque"``.  A supply frequency is changed as a
+    constant-V/f inverter would (:func:`vibrosync.machine.motors.with_supply_frequency`: the
+    torque-speed curve shifts with the synchronous speed).  The search starts at the motor's current
+    value; ``step`` defaults to 2e-4 of it and ``tolerance`` to step/32.
+    """
+    from vibrosync import simulation
+
+    if not 0 < window < t_end:
+        raise ValueError(f"window = {window!r} s must be in (0, t_end = {t_end!r} s)")
+    i, attr = _motor_parameter(parameter)
+    pair = list(simulation.resolve_motors(params, motors))
+    if not hasattr(pair[i], attr):
+        raise ValueError(f"parameter = {parameter!r}: {type(pair[i]).__name__} has no {attr!r}")
+    start = float(getattr(pair[i], attr))
+    step = abs(start) * 2e-4 if step is None else float(step)
+    if step == 0:
+        raise ValueError(f"parameter {parameter!r} is 0: give an explicit step")
+    tolerance = step / 32 if tolerance is None else float(tolerance)
+    opts = dict(simulate_options or {})
+
+    from vibrosync.machine.motors import replace_motor_field
+
+    def probe(value: float) -> LockProbe:
+        trial = list(pair)
+        trial[i] = replace_motor_field(pair[i], attr, value, label=f"motor{i + 1}")
+        res = simulation.simulate(params, motors=tuple(trial), t_end=t_end, **opts)
+        if res.status != "ok":
+            return LockProbe(value, False, error=f"{res.status}: {res.message}")
+        # a bounded phase (locked or still settling, |drift| < DRIFT_TOL) counts as inside
+        # the range: near an edge the relaxation takes longer than a probe run
+        lk = res.lock(t_end - window, t_end, drift_tol=simulation.DRIFT_TOL)
+        return LockProbe(value, bool(lk.locked), lk.theta, float(lk.drift))
+
+    return bracket_lock_range(
+        probe, start, step, tolerance=tolerance, n_interior=n_interior, on_probe=on_probe
+    )
