@@ -299,7 +299,7 @@ def test_stale_compiled_cache_is_dropped(tmp_path, monkeypatch):
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
     sub = tmp_path / "some" / "dir"
     sub.mkdir(parents=True)
-    stale = [sub / "dop853.integrate-200.py311.nbi", sub / "dynamics.machine_rhs-9.py311.1.nbc"]
+    stale = [sub / "dop853.integrate-200.py311.nbi", sub / "rhs.machine_rhs-9.py311.1.nbc"]
     other = sub / "motors.motor_torque-600.py311.nbi"
     for f in (*stale, other):
         f.write_text("x")

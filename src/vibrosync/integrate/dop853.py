@@ -87,8 +87,9 @@ STATUS_MAX_STEPS = int(Status.MAX_STEPS)
 #: Modules whose compiled functions inline code of other files (the stepper, the
 #: averaging's period map, the right-hand side): their cached code goes when any of the
 #: files in _CACHE_DEPS changes.
-_CACHE_DEPENDENTS = ("dop853.", "dynamics.", "period_map.", "kernel.")
-_CACHE_DEPS = ("machine/dynamics.py", "machine/motor_kernels.py", "analysis/period_map.py",
+_CACHE_DEPENDENTS = ("dop853.", "rhs.", "period_map.", "kernel.")
+_CACHE_DEPS = ("machine/rhs.py", "machine/layout.py", "machine/motor_kernels.py",
+               "analysis/period_map.py",
                "integrate/dop853.py", "integrate/kernel.py", "integrate/tableau.py")
 _cache_checked = False
 

@@ -1,0 +1,168 @@
+"""State and parameter layouts, geometry and the physical-possibility check of the machine.
+
+Names every position of the state vector [q, qdot, motor states] and of the packed
+parameter vector of the compiled right-hand side, so that a layout change is one edit;
+the shaft-mount geometry (``mount="paper"`` / ``"eq1"``) and the check that a parameter
+set describes a bare isolation body that can exist.  The conventions are those of
+:mod:`vibrosync.machine.dynamics`.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numpy as np
+
+from vibrosync.params import ParameterError, Params
+
+__all__ = [
+    "Mount",
+    "MOUNTS",
+    "COORDINATES",
+    "STATE_NAMES",
+    "N_MECH",
+    "IDX_DISPLACEMENTS",
+    "IDX_SWINGS",
+    "IDX_PHI",
+    "IDX_DPHI",
+    "N_PACKED",
+    "shaft_positions",
+    "check_mechanics",
+    "pack_params",
+]
+
+Mount = Literal["paper", "eq1"]
+MOUNTS = ("paper", "eq1")
+
+#: Generalized coordinates, in state order (contract: q = [x1, y1, psi1, x2, y2, psi2,
+#: phi1, phi2]).
+COORDINATES = ("x1", "y1", "psi1", "x2", "y2", "psi2", "phi1", "phi2")
+#: Names of the 16 mechanical state components [q, qdot].
+STATE_NAMES = COORDINATES + tuple("d" + c for c in COORDINATES)
+N_MECH = 16
+#: Named positions in the state vector [q, qdot, motor states] (compile-time constants of
+#: the compiled code): body displacements (m), body swings (rad), the rotor phases
+#: phi1, phi2 (rad) and speeds (rad/s) start at these indices.
+IDX_DISPLACEMENTS = tuple(STATE_NAMES.index(c) for c in ("x1", "y1", "x2", "y2"))
+IDX_SWINGS = tuple(STATE_NAMES.index(c) for c in ("psi1", "psi2"))
+IDX_PHI = STATE_NAMES.index("phi1")
+IDX_DPHI = STATE_NAMES.index("dphi1")
+
+#: Rotor driven by no torque at all (free rotor; used for energy checks): KIND_FREE of
+#: :mod:`vibrosync.machine.motors`, like the motor kinds 0 (ideal drive), 1 (Kloss), 2 (d-q).
+
+# Indices into the packed parameter vector used by the compiled right-hand side.
+_P_NAMES = (
+    "M1", "J1", "M2", "J2",
+    "kx1", "ky1", "kpsi1", "kx2", "ky2", "kpsi2",
+    "fx1", "fy1", "fpsi1", "fx2", "fy2", "fpsi2",
+    "a1", "a2", "r", "s1x", "s1y", "s2x", "s2y", "Jo1", "Jo2", "f1", "f2", "g",
+    "exact", "mo1", "mo2",
+)
+_P = {name: i for i, name in enumerate(_P_NAMES)}
+#: Named positions in the packed vector (compile-time constants of the compiled code).
+P_M1 = _P["M1"]
+P_J1 = _P["J1"]
+P_M2 = _P["M2"]
+P_J2 = _P["J2"]
+P_KX1 = _P["kx1"]
+P_KY1 = _P["ky1"]
+P_KPSI1 = _P["kpsi1"]
+P_KX2 = _P["kx2"]
+P_KY2 = _P["ky2"]
+P_KPSI2 = _P["kpsi2"]
+P_FX1 = _P["fx1"]
+P_FY1 = _P["fy1"]
+P_FPSI1 = _P["fpsi1"]
+P_FX2 = _P["fx2"]
+P_FY2 = _P["fy2"]
+P_FPSI2 = _P["fpsi2"]
+P_A1 = _P["a1"]
+P_A2 = _P["a2"]
+P_R = _P["r"]
+P_S1X = _P["s1x"]
+P_S1Y = _P["s1y"]
+P_S2X = _P["s2x"]
+P_S2Y = _P["s2y"]
+P_JO1 = _P["Jo1"]
+P_JO2 = _P["Jo2"]
+P_F1 = _P["f1"]
+P_F2 = _P["f2"]
+P_G = _P["g"]
+P_EXACT = _P["exact"]
+P_MO1 = _P["mo1"]
+P_MO2 = _P["mo2"]
+N_PACKED = len(_P_NAMES)
+
+
+# ======================================================================================
+# Geometry
+# ======================================================================================
+def shaft_positions(params: Params, mount: Mount = "paper") -> tuple[np.ndarray, np.ndarray]:
+    """Shaft positions s1, s2 in the IB frame (m), Section 2 / Eq. 2 (see module doc).
+
+    ``mount="paper"``: s_i = l (cos beta_i, -sin beta_i) (reproduces Eq. 7's (phi - beta));
+    ``mount="eq1"``: s_i = l (cos beta_i, sin beta_i) as Eq. 2 prints.
+    """
+    sign = _mount_sign(mount)
+    l = float(params.l)
+    b = (float(params.beta1), float(params.beta2))
+    return tuple(np.array([l * math.cos(bi), sign * l * math.sin(bi)]) for bi in b)  # type: ignore[return-value]
+
+
+def _mount_sign(mount: str) -> float:
+    if mount == "paper":
+        return -1.0
+    if mount == "eq1":
+        return 1.0
+    raise ParameterError(f"mount = {mount!r}: expected 'paper' or 'eq1'", field_name="mount")
+
+
+def check_mechanics(params: Params, mount: Mount = "paper") -> None:
+    """Raise ParameterError unless ``params`` is a scalar set describing a possible body.
+
+    The bare IB (without EBs) needs positive mass m2 = M2 - mo1 - mo2 and positive moment
+    of inertia about its own centroid, J2 - sum mo_i (l^2 + r^2) - m2 |c|^2 (module doc).
+    """
+    if not params.is_scalar:
+        raise ParameterError(
+            f"the simulator takes one parameter set, got array fields of shape {params.shape}"
+        )
+    m2 = params.M2 - params.mo1 - params.mo2
+    if m2 <= 0:
+        raise ParameterError(
+            f"M2 = {params.M2!r}: must exceed mo1 + mo2 = {params.mo1 + params.mo2!r} "
+            "(M2 includes the EBs, Section 2) (unit: kg)",
+            field_name="M2",
+        )
+    s1, s2 = shaft_positions(params, mount)
+    c = -(params.mo1 * s1 + params.mo2 * s2) / m2
+    need = (params.mo1 + params.mo2) * (params.l**2 + params.r**2) + m2 * float(c @ c)
+    if params.J2 <= need:
+        raise ParameterError(
+            f"J2 = {params.J2!r}: must exceed the EBs' share sum mo_i (l^2 + r^2) + m2 |c|^2 "
+            f"= {need:.6g} at l = {params.l:.6g} m (rl = {params.rl!r}) (unit: kg*m^2)",
+            field_name="J2",
+        )
+
+
+def pack_params(
+    params: Params, *, exact_rotation: bool = True, mount: Mount = "paper"
+) -> np.ndarray:
+    """Flat float64 parameter vector of the compiled right-hand side (layout: _P_NAMES)."""
+    check_mechanics(params, mount)
+    s1, s2 = shaft_positions(params, mount)
+    v = {
+        "M1": params.M1, "J1": params.J1, "M2": params.M2, "J2": params.J2,
+        "kx1": params.kx1, "ky1": params.ky1, "kpsi1": params.kpsi1,
+        "kx2": params.kx2, "ky2": params.ky2, "kpsi2": params.kpsi2,
+        "fx1": params.fx1, "fy1": params.fy1, "fpsi1": params.fpsi1,
+        "fx2": params.fx2, "fy2": params.fy2, "fpsi2": params.fpsi2,
+        "a1": params.mo1 * params.r, "a2": params.mo2 * params.r, "r": params.r,
+        "s1x": s1[0], "s1y": s1[1], "s2x": s2[0], "s2y": s2[1],
+        "Jo1": params.Jo1, "Jo2": params.Jo2, "f1": params.f1, "f2": params.f2,
+        "g": params.g, "exact": 1.0 if exact_rotation else 0.0,
+        "mo1": params.mo1, "mo2": params.mo2,
+    }
+    return np.array([float(v[k]) for k in _P_NAMES], dtype=np.float64)
