@@ -105,6 +105,8 @@ def main() -> None:
     print(f"fig8 40 s, compiled      : {statistics.median(comp) * 1e3:.0f} ms per call "
           f"(median of {args.repeat}; integration {st.wall_s * 1e3:.0f} ms, "
           f"{st.n_steps} steps, {st.n_rejected} rejected, {st.n_rhs} RHS, status {r.status})")
+    if args.scipy_runs < 1:
+        return
     sci, rs = _timed(args.scipy_runs, lambda: S.simulate(p, backend="scipy", **kw))
     ss = rs.stats
     print(f"fig8 40 s, scipy         : {statistics.median(sci):.1f} s per call "
