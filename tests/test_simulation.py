@@ -336,3 +336,21 @@ def test_lock_ignores_within_period_ripple():
     # a slow phase slip is still caught: drift 0.05 rad/s > DRIFT_TOL
     slipping = _synthetic_run(2.0 + ripple + 0.05 * t, t, w1).lock(2.0, 10.0)
     assert not slipping.locked and slipping.drift == pytest.approx(0.05, rel=0.05)
+
+
+@pytest.mark.parametrize("kind", ["kloss", "dq"])
+def test_sampled_torques_are_the_motor_models_torques(kind):
+    # The torques at the samples come from the motor models at the sampled state (no extra
+    # right-hand side); checked against the Python side of the models.
+    p = preset("fig8")
+    r = S.simulate(p, motors=kind, t_end=0.3)
+    d = r.data
+    for i, m in enumerate(r.motors):
+        w = d[f"dphi{i + 1}"].values
+        if kind == "kloss":
+            expect = m.torque(w)
+        else:
+            x = d[f"motor{i + 1}_states"].values
+            expect = np.array([m.torque(wk, xk) for wk, xk in zip(w, x, strict=True)])
+        np.testing.assert_allclose(d[f"Te{i + 1}"].values, expect, rtol=1e-12, atol=1e-12)
+    assert r.stats.n_rhs_output == 0

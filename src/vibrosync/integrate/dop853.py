@@ -38,6 +38,7 @@ from vibrosync.machine.dynamics import (
     IDX_PHI,
     IDX_SWINGS,
     machine_rhs,
+    motor_torques,
 )
 
 __all__ = [
@@ -381,8 +382,11 @@ def integrate(system, y, t0, t1, t_pause, P, kinds, mp1, mp2, rtol, atol, ctrl, 
                         else:
                             v *= 1.0 - x
                     ytmp[j] = v + y[j]
-                rhs(system, t_out[k_out], ytmp, P, kinds, mp1, mp2, err5, te)
-                stats[3] += 1
+                # the torques at the sample: from the motor models when no rotor is an
+                # ideal drive (its torque is a constraint force: the whole RHS then)
+                if system != SYSTEM_MACHINE or not motor_torques(ytmp, kinds, mp1, mp2, te):
+                    rhs(system, t_out[k_out], ytmp, P, kinds, mp1, mp2, err5, te)
+                    stats[3] += 1
                 for j in range(n):
                     out[k_out, j] = ytmp[j]
                 out[k_out, n] = te[0]

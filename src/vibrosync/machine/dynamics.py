@@ -66,7 +66,7 @@ from vibrosync.machine.layout import (
     shaft_positions,
 )
 from vibrosync.machine.motor_models import KIND_FREE
-from vibrosync.machine.rhs import machine_rhs
+from vibrosync.machine.rhs import machine_rhs, motor_torques
 from vibrosync.machine.symbolic import (
     NumpyModel,
     SymbolicModel,
@@ -93,6 +93,7 @@ __all__ = [
     "pack_params",
     "check_mechanics",
     "machine_rhs",
+    "motor_torques",
     "mass_matrix",
     "energy",
     "numpy_model",

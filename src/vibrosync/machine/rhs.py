@@ -40,7 +40,7 @@ from vibrosync.machine.layout import (
 )
 from vibrosync.machine.motor_kernels import motor_derivs, motor_torque
 
-__all__ = ["machine_rhs"]
+__all__ = ["machine_rhs", "motor_torques"]
 
 
 # ======================================================================================
@@ -233,3 +233,26 @@ def machine_rhs(t, y, P, kinds, mp1, mp2, dy, te):  # pragma: no cover - compile
     else:
         dy[15] = 0.0
         te[1] = g2 - F2
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def motor_torques(y, kinds, mp1, mp2, te):  # pragma: no cover - compiled
+    """te = the motors' torques at state y (N*m) without the rest of the right-hand side.
+
+    The same values :func:`machine_rhs` writes to ``te`` for motors (Kloss, d-q) and free
+    rotors (0); an ideal drive's torque is a constraint force that needs the whole
+    right-hand side: returns False then (te untouched), else True.
+    """
+    k1 = kinds[0]
+    k2 = kinds[1]
+    if k1 == 0 or k2 == 0:
+        return False
+    n1 = kinds[2]
+    n2 = kinds[3]
+    te[0] = 0.0
+    te[1] = 0.0
+    if k1 > 0:
+        te[0] = motor_torque(k1, mp1, y[14], y[16:16 + n1] if n1 > 0 else y)
+    if k2 > 0:
+        te[1] = motor_torque(k2, mp2, y[15], y[16 + n1:16 + n1 + n2] if n2 > 0 else y)
+    return True
