@@ -71,7 +71,8 @@ def test_every_package_warning_is_a_vibrosync_warning() -> None:
 
 
 def test_old_import_paths_are_the_same_classes_with_their_old_bases() -> None:
-    from vibrosync import averaging, cli, params, simulation, sweep
+    from vibrosync import cli, params, simulation, sweep
+    from vibrosync.analysis import averaging
     from vibrosync.machine import motors
 
     assert params.ParameterError is errors.ParameterError

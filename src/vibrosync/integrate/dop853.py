@@ -38,6 +38,7 @@ from vibrosync.machine.dynamics import (
     IDX_PHI,
     IDX_SWINGS,
     machine_rhs,
+    motor_torques,
 )
 
 __all__ = [
@@ -87,8 +88,9 @@ STATUS_MAX_STEPS = int(Status.MAX_STEPS)
 #: Modules whose compiled functions inline code of other files (the stepper, the
 #: averaging's period map, the right-hand side): their cached code goes when any of the
 #: files in _CACHE_DEPS changes.
-_CACHE_DEPENDENTS = ("dop853.", "dynamics.", "averaging.", "kernel.")
-_CACHE_DEPS = ("machine/dynamics.py", "machine/motors.py", "averaging.py",
+_CACHE_DEPENDENTS = ("dop853.", "rhs.", "period_map.", "kernel.")
+_CACHE_DEPS = ("machine/rhs.py", "machine/layout.py", "machine/motor_kernels.py",
+               "analysis/period_map.py",
                "integrate/dop853.py", "integrate/kernel.py", "integrate/tableau.py")
 _cache_checked = False
 
@@ -119,7 +121,7 @@ def _drop_stale_cache() -> None:
         except OSError:
             return
     digest = h.hexdigest()
-    dirs = [pkg / d / "__pycache__" for d in (".", "integrate", "machine")]
+    dirs = [pkg / d / "__pycache__" for d in (".", "integrate", "machine", "analysis")]
     if os.environ.get("NUMBA_CACHE_DIR"):
         dirs.append(Path(os.environ["NUMBA_CACHE_DIR"]))
     for d in dirs:
@@ -380,8 +382,11 @@ def integrate(system, y, t0, t1, t_pause, P, kinds, mp1, mp2, rtol, atol, ctrl, 
                         else:
                             v *= 1.0 - x
                     ytmp[j] = v + y[j]
-                rhs(system, t_out[k_out], ytmp, P, kinds, mp1, mp2, err5, te)
-                stats[3] += 1
+                # the torques at the sample: from the motor models when no rotor is an
+                # ideal drive (its torque is a constraint force: the whole RHS then)
+                if system != SYSTEM_MACHINE or not motor_torques(ytmp, kinds, mp1, mp2, te):
+                    rhs(system, t_out[k_out], ytmp, P, kinds, mp1, mp2, err5, te)
+                    stats[3] += 1
                 for j in range(n):
                     out[k_out, j] = ytmp[j]
                 out[k_out, n] = te[0]
