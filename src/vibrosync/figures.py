@@ -36,6 +36,8 @@ __all__ = [
     "fig7_stable_phase",
     "fig7_theory_vs_averaging",
     "simulation_figure",
+    "kick_return_figure",
+    "verdict_maps",
     "plot_sweep",
     "save",
 ]
@@ -737,4 +739,193 @@ def plot_sweep(ds: Any, var: str, *, ax: Any = None) -> dict[str, Any]:
     else:
         raise ValueError(f"{var!r} has {len(dims)} grid axes {dims}: select down to 1 or 2 first")
     ax.set_title(f"sweep: {var}")
+    return out
+
+
+# ---------------------------------------------------------------------- kick and return
+
+
+def _wrap_about(values: Any, centre: float) -> np.ndarray:
+    """Values wrapped into [centre - pi, centre + pi)."""
+    return np.mod(np.asarray(values, dtype=float) - centre + np.pi, 2 * np.pi) + centre - np.pi
+
+
+def _pi_ticks(ax: Any, lo: float, hi: float) -> None:
+    """y ticks at the multiples of pi/2 in [lo, hi], labelled in pi."""
+    names = {0: "0", 1: "π/2", 2: "π", 3: "3π/2", 4: "2π"}
+    ks = range(int(np.ceil(lo / (np.pi / 2))), int(np.floor(hi / (np.pi / 2))) + 1)
+    ticks, labels = [], []
+    for k in ks:
+        a = abs(k)
+        text = names.get(a, f"{a / 2:g}π" if a % 2 == 0 else f"{a}π/2")
+        ticks.append(k * np.pi / 2)
+        labels.append(("−" if k < 0 else "") + text)
+    ax.set_yticks(ticks, labels)
+
+
+def kick_return_figure(
+    data: Any,
+    *,
+    title: str,
+    kick_time: float,
+    theory: Mapping[str, float | None] | None = None,
+    windows: Sequence[tuple[tuple[float, float], str, float | None]] = (),
+    reference_theta: float | None = None,
+    band: float | None = None,
+    fundamental_speed: float | None = None,
+    paper_value: float | None = None,
+    axes: Any = None,
+) -> dict[str, Any]:
+    """theta(t) of a run with a kick: does it lock, get knocked off and come back?
+
+    ``data``: ``SimulationResult.data`` (``t`` [s], ``theta`` [rad], continuous).  ``axes``
+    shape (1, 2).  (a) theta wrapped into [ref - pi, ref + pi) around ``reference_theta``
+    (the locked value before the kick; so that a lock near 0 = 2 pi is not cut in two),
+    with horizontal lines for ``theory`` (name -> rad, wrapped the same way; the
+    conventions ``paper``/``consistent`` in their styles, other names dotted) and
+    ``paper_value``; the analysis ``windows`` ((t0, t1), verdict text, locked theta or
+    None) shaded, with their locked values.  (b) the continuous theta minus its value just
+    before the kick (thin: samples; thick: mean over one fundamental period
+    2 pi / ``fundamental_speed``), with +-``band`` strips at 0 and at the whole turns the
+    run reaches: the kick shows as a jump of -pi/2, a return as the decay into a strip (at
+    -2 pi after a phase slip).
+    """
+    fig, axes = _axes(axes, 1, 2, (13.0, 4.8))
+    out: dict[str, Any] = {"figure": fig, "axes": axes, "lines": []}
+    t = np.asarray(data["t"].values, dtype=float)
+    th_raw = np.asarray(data["theta"].values, dtype=float)
+    ref = (float(reference_theta) if reference_theta is not None and np.isfinite(reference_theta)
+           else float(np.mod(th_raw[-1], 2 * np.pi)))
+    lo, hi = ref - np.pi, ref + np.pi
+    ax = axes[0, 0]
+    out["lines"] += ax.plot(t, _wrap_about(th_raw, ref), ",", color="k",
+                            label="simulation θ", rasterized=True)
+    theory_colors = {"paper": "tab:green", "consistent": "tab:purple"}
+    for name, val in (theory or {}).items():
+        if val is None or not np.isfinite(val):
+            continue
+        style_ = CONVENTION_STYLES.get(name, {"linestyle": ":", "linewidth": 1.2})
+        lab = (f"theory, {name} convention: {val:.4f} rad" if name in theory_colors
+               else f"{name}: {val:.4f} rad")
+        out["lines"].append(ax.axhline(float(_wrap_about(val, ref)),
+                                       color=theory_colors.get(name, "tab:brown"),
+                                       linestyle=style_.get("linestyle", ":"),
+                                       linewidth=1.3, label=lab))
+    if paper_value is not None:
+        out["lines"].append(ax.axhline(float(_wrap_about(paper_value, ref)),
+                                       color="tab:orange", linestyle="-.", linewidth=1.2,
+                                       label=f"paper simulation: {paper_value:g} rad"))
+    shades = ("tab:blue", "tab:red")
+    for k, ((t0, t1), verdict, theta) in enumerate(windows):
+        c = shades[k % 2]
+        ax.axvspan(t0, t1, color=c, alpha=0.10)
+        if theta is not None and np.isfinite(theta):
+            w = float(_wrap_about(theta, ref))
+            out["lines"] += ax.plot([t0, t1], [w, w], color=c, linewidth=2.2,
+                                    label=f"{verdict}: θ = {theta:.4f} rad")
+        else:
+            out["lines"] += ax.plot([], [], color=c, linewidth=6, alpha=0.3, label=verdict)
+    ax.axvline(kick_time, color="0.3", linestyle=":", linewidth=1.0)
+    ax.annotate("π/2 kick", (kick_time, lo), xytext=(3, 4), textcoords="offset points",
+                fontsize=8, color="0.3")
+    ax.set_ylim(lo, hi)
+    _pi_ticks(ax, lo, hi)
+    ax.set_xlim(t[0], t[-1])
+    ax.set_xlabel("time t (s)")
+    ax.set_ylabel("θ = 3φ1 − φ2, wrapped to θ before the kick ± π (rad)", fontsize=9)
+    ax.set_title("(a) phase difference θ(t)")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, fontsize=7,
+              framealpha=0.9)
+
+    ax = axes[0, 1]
+    pre = t < kick_time
+    base = th_raw[pre][-1] if pre.any() else th_raw[0]
+    dev = th_raw - base
+    out["lines"] += ax.plot(t, dev, linewidth=0.3, color="0.6", rasterized=True,
+                            label="samples")
+    if fundamental_speed and t.size > 2:
+        k = int(round(2 * np.pi / fundamental_speed / float(t[1] - t[0])))
+        if 2 <= k < t.size:
+            c = np.cumsum(np.concatenate(([0.0], dev)))
+            mean = (c[k:] - c[:-k]) / k
+            tc = t[k // 2: k // 2 + mean.size]
+            out["lines"] += ax.plot(tc, mean, linewidth=1.4, color="k",
+                                    label="mean over one period 2π/ωm")
+    d_lo, d_hi = float(np.min(dev)), float(np.max(dev))
+    d_lo, d_hi = min(d_lo, -np.pi / 2) - 0.3, max(d_hi, 0.0) + 0.3
+    if band is not None:
+        turns = range(int(np.ceil((d_lo - band) / (2 * np.pi))),
+                      int(np.floor((d_hi + band) / (2 * np.pi))) + 1)
+        for n_turn in turns:
+            ax.axhspan(2 * np.pi * n_turn - band, 2 * np.pi * n_turn + band,
+                       color="tab:green", alpha=0.3,
+                       label=(f"θ before the kick ± {band:g} rad (mod 2π)"
+                              if n_turn == 0 else None))
+    ax.axvline(kick_time, color="0.3", linestyle=":", linewidth=1.0)
+    ax.set_ylim(d_lo, d_hi)
+    _pi_ticks(ax, d_lo, d_hi)
+    ax.set_xlim(t[0], t[-1])
+    ax.set_xlabel("time t (s)")
+    ax.set_ylabel("θ(t) − θ(just before the kick) (rad)")
+    ax.set_title("(b) continuous θ relative to its value before the kick")
+    ax.legend(loc="lower left", fontsize=7, framealpha=0.9)
+    fig.suptitle(title)
+    return out
+
+
+def verdict_maps(
+    panels: Sequence[Mapping[str, Any]],
+    categories: Mapping[int, tuple[str, str]],
+    *,
+    title: str = "",
+    axes: Any = None,
+) -> dict[str, Any]:
+    """Categorical maps of run verdicts, one panel per entry of ``panels``.
+
+    Each panel: ``x``, ``y`` (1-d coordinates), ``codes`` (2-d, rows = y), ``text``
+    (2-d strings written in the cells, e.g. theta), ``title``, ``xlabel``, ``ylabel``.
+    ``categories``: code -> (label, colour); one shared legend below.  ``axes`` shape
+    (1, len(panels)).  Cells are evenly spaced whatever the coordinate values (the tick
+    labels give them).
+    """
+    from matplotlib.patches import Patch
+
+    n = len(panels)
+    fig, axes = _axes(axes, 1, n, (5.6 * n, 4.6))
+    out: dict[str, Any] = {"figure": fig, "axes": axes, "images": []}
+    codes_sorted = sorted(categories)
+    cmap = colors.ListedColormap([categories[c][1] for c in codes_sorted])
+    norm = colors.BoundaryNorm(np.arange(len(codes_sorted) + 1) - 0.5, cmap.N)
+    index = {c: i for i, c in enumerate(codes_sorted)}
+    for k, panel in enumerate(panels):
+        ax = axes[0, k]
+        codes = np.asarray(panel["codes"], dtype=float)
+        idx = np.vectorize(lambda v: index.get(int(v), np.nan) if np.isfinite(v) else np.nan,
+                           otypes=[float])(codes)
+        out["images"].append(ax.imshow(idx, origin="lower", cmap=cmap, norm=norm,
+                                       aspect="auto", interpolation="nearest"))
+        x, y = np.asarray(panel["x"]), np.asarray(panel["y"])
+        ax.set_xticks(range(x.size), [f"{v:g}" for v in x])
+        ax.set_yticks(range(y.size), [f"{v:g}" for v in y])
+        ax.grid(False)
+        text = panel.get("text")
+        if text is not None:
+            for i in range(codes.shape[0]):
+                for j in range(codes.shape[1]):
+                    if text[i][j]:
+                        code = int(codes[i, j]) if np.isfinite(codes[i, j]) else None
+                        face = categories.get(code, ("", "white"))[1]
+                        r, g, b = colors.to_rgb(face)
+                        dark = 0.299 * r + 0.587 * g + 0.114 * b < 0.45
+                        ax.text(j, i, text[i][j], ha="center", va="center", fontsize=8,
+                                color="white" if dark else "black")
+        ax.set_xlabel(panel.get("xlabel", ""))
+        ax.set_ylabel(panel.get("ylabel", ""))
+        ax.set_title(panel.get("title", ""))
+    handles = [Patch(facecolor=categories[c][1], edgecolor="0.5", label=categories[c][0])
+               for c in codes_sorted]
+    fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 3),
+               fontsize=8)
+    if title:
+        fig.suptitle(title)
     return out

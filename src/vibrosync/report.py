@@ -45,6 +45,7 @@ from typing import Any
 
 import numpy as np
 
+from vibrosync import verdicts
 from vibrosync.params import preset
 
 __all__ = [
@@ -77,6 +78,12 @@ BETA1_LABELS = {math.pi / 3: "π/3", math.pi / 4: "π/4", math.pi / 6: "π/6"}
 KPSI1_FIG7 = (4.0e4, 5.0e4)
 KICK_TIME = 20.0  # s, Section 7.1/7.2: pi/2 added to EB2's phase at t = 20 s
 KICK_DPHI = math.pi / 2
+#: The paper's simulated stable phase differences (Section 7.1, 7.2, Table 3): value, text.
+PAPER_SIM_THETA = {"fig8": (0.76, "0.76"), "fig9": (3.402, "3.402")}
+#: The paper's theoretical stable phase differences (Table 3 'Theory Analysis'), rad.
+PAPER_THEORY_THETA = {"fig8": (0.8946, "0.8946"), "fig9": (3.334, "3.334")}
+#: Tolerance of a simulated SPD against the paper's: its own theory-simulation gap, rad.
+SIM_THETA_TOL = 0.14
 
 #: Where the paper's text is inconsistent or ambiguous (docs/MODEL.md and our reading).
 INCONSISTENCIES: tuple[tuple[str, str], ...] = (
@@ -271,8 +278,11 @@ class StageRecord:
     """What happened in one stage of :func:`reproduce`.
 
     ``status`` is ``"ok"``, ``"not available"`` (a library part is missing) or
-    ``"failed"`` (it raised); ``message`` gives the reason in one line, ``detail`` the
-    traceback of a failure.
+    ``"failed"`` (it raised): whether the stage's code ran.  ``run_status`` says what the
+    simulated machine did in it (:attr:`vibrosync.verdicts.KickVerdict.run_status`: "ok",
+    "stalled at t = ... s", "not locked", "settling", ...; empty for stages without a
+    run).  ``message`` gives the reason in one line, ``detail`` the traceback of a
+    failure.
     """
 
     name: str
@@ -281,6 +291,7 @@ class StageRecord:
     message: str
     wall_s: float
     detail: str = ""
+    run_status: str = ""
 
 
 @dataclass(frozen=True)
@@ -345,13 +356,20 @@ class _Settings:
     avg_models: tuple[str, ...] = ("kloss", "dq")
     wm_range: tuple[float, float] = (2.0, 250.0)
     omega_range: tuple[float, float] = (0.5, 250.0)
+    #: motor map (Table 2 supply): the blocks' own inertia jo1 = jo2 (kg*m^2, a motor
+    #: rotor's inertia adds to it; catalogue 4-pole rotors of 1-7.5 kW are 0.003-0.03) x
+    #: both motors' breakdown ratio; runs of t_end with the kick at t_kick; workers
+    map_inertia: tuple[float, ...] = (0.0, 0.005, 0.01, 0.02, 0.04)
+    map_breakdown: tuple[float, ...] = (2.0, 2.5, 3.0, 4.0)
+    map_workers: int | str = 2
 
 
 _FULL = _Settings(n_wm=1000, n_ky1=1000, n_omega=6000, n_period=1441, n_kpsi1=1101,
                   n_kpsi2=1001, n_rl=1201, t_end=40.0, t_kick=KICK_TIME)
 _QUICK = _Settings(n_wm=120, n_ky1=100, n_omega=800, n_period=361, n_kpsi1=111,
                    n_kpsi2=101, n_rl=121, t_end=20.0, t_kick=10.0, n_avg_theta=10,
-                   avg_models=("kloss",))
+                   avg_models=("kloss",), map_inertia=(0.0, 0.01), map_breakdown=(2.5, 3.0),
+                   map_workers="serial")
 
 
 class _Unavailable(Exception):
@@ -425,6 +443,10 @@ class _Run:
         self.sims: dict[str, dict[str, Any]] = {}
         self.notes: dict[str, list[str]] = {}
         self.unavailable: dict[str, str] = {}  # stage -> reason
+        self.run_status: dict[str, str] = {}  # stage -> what the simulated machine did
+        self.lock_ranges: dict[str, Any] = {}  # fig -> locking.LockRange (beyond stage)
+        self.centre: dict[str, Any] = {}  # fig -> CentreRun (centre stages)
+        self.motor_maps: list[Any] = []  # verdicts.MotorMap (motor_map stage)
 
     # -------------------------------------------------------------- helpers
     def add(self, q: Quantity) -> None:
@@ -494,6 +516,11 @@ def reproduce(
           for suffix, m in MOTOR_MODELS],
         ("beyond", "Beyond the paper: locking range by simulation, theory against "
                    "simulation, n = 1", _stage_beyond),
+        *[(f"centre_{fig}", f"Fig. {fig[-1]}: simulation with motor 2 at the centre of the "
+           "simulated locking range, Kloss motors, π/2 kick at 20 s", _centre_stage(fig))
+          for fig in ("fig8", "fig9")],
+        ("motor_map", "How much the verdict depends on the motor: map over block inertia x "
+                      "breakdown ratio at the Table 2 supply", _stage_motor_map),
         ("tables", "Table 3 and the comparison table", _stage_tables),
     ]
     total = len(stages) + 1
@@ -528,7 +555,9 @@ FIGURE_STEMS = ("fig2_absorption_map", "fig3_amplitude_frequency", "fig4_time_re
                 "fig5_trajectory", "fig6_h1_sign", "fig7_stable_phase",
                 *(f"{fig}{suffix}_simulation" for fig in ("fig8", "fig9")
                   for suffix in ("", "_dq")),
-                "beyond_fig7_theory_vs_averaging")
+                "beyond_fig7_theory_vs_averaging",
+                *(f"{fig}_centre_kick_return" for fig in ("fig8", "fig9")),
+                "motor_map_verdicts")
 
 
 def _remove_stale(out: Path) -> None:
@@ -538,7 +567,7 @@ def _remove_stale(out: Path) -> None:
     names += [out / "figures" / f"{stem}.{ext}" for stem in FIGURE_STEMS
               for ext in ("png", "svg")]
     names += [out / "runs" / f"{fig}{suffix}.nc" for fig in ("fig8", "fig9")
-              for suffix in ("", "_dq")]
+              for suffix in ("", "_dq", "_centre")]
     for path in names:
         path.unlink(missing_ok=True)
 
@@ -560,7 +589,8 @@ def _run_stage(run: _Run, name: str, title: str, fn: Callable[[_Run], None], ind
         message = f"{type(exc).__name__}: {exc}".splitlines()[0][:300]
         detail = traceback.format_exc()
         run.unavailable[name] = f"stage failed: {message}"
-    rec = StageRecord(name, title, status, message, time.perf_counter() - t0, detail)
+    rec = StageRecord(name, title, status, message, time.perf_counter() - t0, detail,
+                      run.run_status.get(name, ""))
     if progress is not None:
         progress(name, status, wall_s=round(rec.wall_s, 3), message=message)
     return rec
@@ -1009,10 +1039,16 @@ def _stage_sim(run: _Run, name: str, suffix: str, motors: str) -> None:
         "speeds_before": sp_b, "speeds_after": sp_a,
         "summary": dict(res.summary()) if hasattr(res, "summary") else {},
         "stats": _jsonable(getattr(res, "stats", None)),
+        "motor_data": [verdicts.motor_text(m) for m in getattr(res, "motors", ())],
+        "f_supply": [_opt_attr(m, "f_supply") for m in getattr(res, "motors", ())],
     }
+    verdict = verdicts.KickVerdict.from_summary(info["summary"], status, info["t_fail"])
+    info["run_status"] = verdict.run_status
+    info["returned"] = verdict.returned
+    run.run_status[f"sim_{tag}"] = verdict.run_status
     run.sims[tag] = info
     motor_label = _MOTOR_NAMES.get(motors, motors)
-    paper_theta = {"fig8": (0.76, "0.76"), "fig9": (3.402, "3.402")}[name]
+    paper_theta = PAPER_SIM_THETA[name]
 
     def theta_of(lk: Any, win: tuple[float, float], why: str) -> tuple[float | None, str]:
         if lk is None:
@@ -1132,8 +1168,8 @@ def _stage_sim(run: _Run, name: str, suffix: str, motors: str) -> None:
                     "kick (free vibration of the first mode)" if ringing else "")
             notes.append(f"Strongest line of y2 (IB) {label} the kick: {w_dom:.2f} rad/s, "
                          f"amplitude {amp * 1e3:.3g} mm{near}.")
-    if info["motor_models"]:
-        notes.append("Motors: " + "; ".join(info["motor_models"]) + ".")
+    if info["motor_data"]:
+        notes.append("Motors: " + "; ".join(info["motor_data"]) + ".")
     if res.data.sizes.get("t", 0) >= 10:
         out = figures.simulation_figure(
             res.data, title=title, kick_time=t_kick, theory=theory,
@@ -1149,6 +1185,11 @@ def _stage_sim(run: _Run, name: str, suffix: str, motors: str) -> None:
             "both conventions and the paper's simulated value, (d) VB path over the whole "
             "run, (e) IB path over the last two periods, (f) EB speeds.", notes)
     run.notes[tag] = notes
+
+
+def _opt_attr(obj: Any, attr: str) -> float | None:
+    v = getattr(obj, attr, None)
+    return None if v is None else float(v)
 
 
 def _pair(x: Any) -> tuple[float, float]:
@@ -1253,6 +1294,7 @@ def _stage_beyond(run: _Run) -> None:
         except ValueError as exc:
             run.notes[f"beyond_{name}"] = [f"Locking range by simulation, {name}: {exc}"]
             continue
+        run.lock_ranges[name] = r
         th = {c: float(sync.sync_coefficients(p, convention=c).theta_stable)
               for c in ("paper", "consistent")}
         avg = run.sims.get("averaging", {}).get(name, {})
@@ -1389,6 +1431,178 @@ def _beyond_fig7(run: _Run) -> dict[str, Any]:
                     "Table 2 Kloss motors (vibrosync.averaging).", notes)
     run.notes["beyond_fig7"] = notes
     return {"points": table, "notes": notes}
+
+
+def _centre_stage(fig: str) -> Callable[[_Run], None]:
+    return lambda r: _stage_centre(r, fig)
+
+
+def _stage_centre(run: _Run, name: str) -> None:
+    """Section 7's scenario (40 s, pi/2 kick at 20 s) with motor 2's supply at the centre of
+    the locking range the beyond stage found: does the machine lock, get knocked off and
+    come back to the same phase difference?"""
+    sim = _need("simulation", "paper_kick", "default_motors")
+    from vibrosync import figures
+
+    lr = run.lock_ranges.get(name)
+    if lr is None:
+        raise _Unavailable(run.unavailable.get("beyond") or
+                           f"no simulated locking range of {name} (see Beyond the paper)")
+    f2 = verdicts.lock_range_centre(lr)
+    p = preset(name)
+    kick = sim.paper_kick()
+    t_end = 2.0 * kick.t  # Section 7: 40 s with the kick at 20 s (also in the quick run)
+    res = verdicts.run_at_supply(p, f2, motors="kloss", t_end=t_end, events=(kick,))
+    path = run.out / "runs" / f"{name}_centre.nc"
+    res.to_netcdf(path)
+    run.runs.append(path)
+    v = verdicts.KickVerdict.from_result(res)
+    before, after = res.windows()
+    f2_table2 = float(sim.default_motors(p, "kloss")[1].f_supply)
+    label = (f"simulation, f2 = {f2:.3f} Hz (centre of the locking range "
+             f"{lr.locked_min:.3f}–{lr.locked_max:.3f} Hz)")
+    run.centre[name] = {"f2": f2, "f2_table2": f2_table2, "verdict": v, "label": label,
+                        "lock_range": (lr.locked_min, lr.locked_max)}
+    run.run_status[f"centre_{name}"] = v.run_status
+    run.sims[f"{name}_centre"] = {
+        "f2": f2, "f2_table2": f2_table2, "label": label, "t_end": t_end, "t_kick": kick.t,
+        "window_before": before, "window_after": after, "status": v.status,
+        "t_fail": v.t_fail, "run_status": v.run_status, "returned": v.returned,
+        "return_distance": v.return_distance, "summary": dict(res.summary()),
+        "motor_data": [verdicts.motor_text(m) for m in res.motors],
+    }
+    pv, pt = PAPER_SIM_THETA[name]
+    src = (f"verdicts.run_at_supply({name}, f2 = centre of locking.simulated_lock_range, "
+           f"t_end={t_end:g}, paper_kick()).summary()")
+    why = f"run {v.run_status}" if v.status != "ok" else ""
+    run.add(make_quantity(
+        f"theta_sim_centre_{name}", f"simulated SPD after the kick, {name}, Kloss motors, "
+        f"{label}", v.theta_after, pv, "rad", src, "simulation", paper_text=pt,
+        tolerance=SIM_THETA_TOL, period=TWO_PI,
+        unavailable=why or f"not locked after the kick (θ drifts {_fmt(v.drift_after, 3)} "
+                           "rad/s): no SPD to report",
+        note=f"tolerance {SIM_THETA_TOL:g} rad: the paper accepts its own 0.1346 rad "
+             "theory-simulation gap"))
+    run.add(make_quantity(
+        f"theta_sim_centre_before_kick_{name}", f"simulated SPD before the kick, {name}, "
+        f"Kloss motors, {label}", v.theta_before, None, "rad", src, "simulation",
+        unavailable=why or "not locked before the kick"))
+    run.add(make_quantity(
+        f"f2_centre_{name}", f"motor 2 supply at the centre of the simulated locking range, "
+        f"{name}", f2, None, "Hz", "verdicts.lock_range_centre(simulated_lock_range)",
+        "simulation", relation="info", note=f"Table 2 supply {f2_table2:g} Hz"))
+    run.add(make_quantity(
+        f"returned_centre_{name}", f"θ back within {verdicts.RETURN_TOL:g} rad of its value "
+        f"before the kick, {name}, f2 at the range centre (1 = yes)",
+        1.0 if v.returned else 0.0, None, "1", "verdicts.KickVerdict.returned", "simulation",
+        relation="info", note=v.run_status))
+    fit = getattr(lr, "fit", None)
+    theory: dict[str, float | None] = {}
+    for conv in CONVENTIONS:
+        q = run.q.get(f"theta_stable_{name}_{conv}")
+        theory[conv] = None if q is None else q.value
+    if fit is not None:
+        theory["simulated θc (Adler fit of the locking range)"] = float(fit.theta_center)
+    verdict_b = ("before the kick: locked" if v.locked_before else
+                 "before the kick: NOT locked")
+    verdict_a = ("after: locked, returned" if v.returned else
+                 "after: locked at another θ" if v.locked_after else "after: NOT locked")
+    title = (f"Fig. {name[-1]} machine, Kloss motors, motor 2 at f2 = {f2:.3f} Hz (centre of "
+             f"the simulated locking range; Table 2: {f2_table2:g} Hz); π/2 kick on EB2 at "
+             f"t = {kick.t:g} s\nrun status: {v.run_status}"
+             + (" (locked, knocked off by the kick, back at the same θ)" if v.returned else ""))
+    drawn = figures.kick_return_figure(
+        res.data, title=title, kick_time=kick.t, theory=theory,
+        windows=((before, verdict_b, v.theta_before), (after, verdict_a, v.theta_after)),
+        reference_theta=v.theta_before, band=verdicts.RETURN_TOL,
+        fundamental_speed=float(p.wm), paper_value=pv)
+    notes = [f"Run status: {v.run_status}; {v.sentence()}.",
+             "Motors: " + "; ".join(run.sims[f"{name}_centre"]["motor_data"]) + "."]
+    run.save_figure(
+        drawn["figure"], f"{name}_centre_kick_return",
+        f"Fig. {name[-1]} — the paper's phenomenon at the centre of the locking range",
+        f"θ = 3φ1 − φ2 of the {name} machine with Kloss motors and motor 2 fed at the centre "
+        f"of its simulated locking range (constant V/f), 40 s with the π/2 kick at 20 s "
+        "(Section 7). (a) θ (wrapped to ±π about its locked value before the kick) with "
+        "the closed-form SPD of both conventions, the Adler-fit "
+        "θc of the simulated locking range and the paper's simulated value; shaded: the "
+        "windows of the lock verdicts. (b) the continuous θ minus its value just before the "
+        "kick: the kick throws it by −π/2; 'returns' means locked again inside a "
+        f"±{verdicts.RETURN_TOL:g} rad strip (at 0, or at a multiple of 2π after a phase "
+        "slip).", notes)
+    run.notes[f"centre_{name}"] = notes
+
+
+#: Text of the motor-map axes: (axis, label, unit).
+_MAP_AXES = (
+    (verdicts.JO_AXIS, "block inertia jo1 = jo2 (a motor rotor's inertia adds to it)", "kg·m²"),
+    ("motors.breakdown_ratio", "breakdown ratio of both motors", ""),
+)
+#: Colours of the verdict codes in the motor map.
+_VERDICT_COLOURS = {-1: "#555555", 0: "#d9d9d9", 1: "#f4a582", 2: "#92c5de", 3: "#1a9850"}
+
+
+def _stage_motor_map(run: _Run) -> None:
+    """Lock, kick and return over motor data at the Table 2 supply (sweep machinery)."""
+    _need("sweep", "sweep", "Grid")
+    from vibrosync import figures
+
+    c = run.cfg
+    (ax_i, lab_i, unit_i), (ax_b, lab_b, unit_b) = _MAP_AXES
+    axes = {ax_i: c.map_inertia, ax_b: c.map_breakdown}
+    maps = [verdicts.motor_map(preset(name), axes, name=name, motors="kloss",
+                               t_end=c.t_end, t_kick=c.t_kick, dphi=KICK_DPHI,
+                               units=(unit_i, unit_b), executor=c.map_workers)
+            for name in ("fig8", "fig9")]
+    run.motor_maps = maps
+    reading = verdicts.map_reading(maps, {ax_i: "block inertia jo1 = jo2",
+                                          ax_b: "breakdown ratio"})
+    run.notes["motor_map"] = [reading]
+    run.sims["motor_map"] = {m.name: m.to_dict() for m in maps}
+    run.run_status["motor_map"] = "; ".join(
+        f"{m.name}: {m.counts()[3]} of {m.size} return, {m.counts()[-1]} did not finish"
+        for m in maps)
+    for m in maps:
+        for code, n in m.counts().items():
+            run.add(make_quantity(
+                f"motor_map_{m.name}_count_{code if code >= 0 else 'failed'}",
+                f"motor map, {m.name}: number of variants '{verdicts.VERDICTS[code]}'", n,
+                None, "1", "verdicts.motor_map (sweep.sweep over "
+                f"{ax_i} x {ax_b})", "simulation", relation="info"))
+
+    def cell(m: Any, i: int, j: int) -> str:
+        code = m.values("verdict")[i, j]
+        ta, tb = m.values("theta_after")[i, j], m.values("theta_before")[i, j]
+        if code in (2, 3):
+            return f"{ta:.2f}"
+        if code == 1:
+            return f"{tb:.2f}→slip"
+        if code == -1:
+            return str(np.asarray(m.dataset["status"].values)[i, j])
+        return "no lock"
+
+    panels = [{"x": m.coords(1), "y": m.coords(0), "codes": m.values("verdict"),
+               "text": [[cell(m, i, j) for j in range(m.coords(1).size)]
+                        for i in range(m.coords(0).size)],
+               "title": f"{m.name} (Fig. {m.name[-1]} machine), Table 2 supply",
+               "xlabel": lab_b, "ylabel": f"{lab_i.split(' (')[0]} ({unit_i})"}
+              for m in maps]
+    drawn = figures.verdict_maps(
+        panels, {code: (text, _VERDICT_COLOURS[code]) for code, text in
+                 verdicts.VERDICTS.items()},
+        title=f"Lock, π/2 kick at t = {c.t_kick:g} s and return over motor data "
+              f"(Kloss motors, {c.t_end:g} s runs)")
+    run.save_figure(
+        drawn["figure"], "motor_map_verdicts",
+        "How much the verdict depends on the motor",
+        f"Verdict of the kicked run (π/2 on EB2 at t = {c.t_kick:g} s, {c.t_end:g} s) at the "
+        "Table 2 supply with Kloss motors sized to the load, over the blocks' own inertia "
+        f"jo1 = jo2 ({unit_i}; a motor rotor's inertia on the shaft adds to it) and both "
+        "motors' breakdown ratio; computed with vibrosync.sweep.sweep "
+        "(verdicts.PairedMotorPoint). Cell text: θ after the kick (rad) where locked, θ "
+        "before the kick where the kick knocked it out of lock, the run status where the "
+        f"run stopped. 'returns': locked again within {verdicts.RETURN_TOL:g} rad of θ before "
+        "the kick.")
 
 
 def _dominant_line(data: Any, var: str, win: tuple[float, float]
@@ -1677,8 +1891,9 @@ def _meta(run: _Run, wall: float) -> dict[str, Any]:
 def _write_summary(run: _Run, records: Sequence[StageRecord], wall: float) -> Path:
     data = {
         "meta": _meta(run, wall),
-        "stages": {r.name: {"title": r.title, "status": r.status, "message": r.message,
-                            "wall_s": round(r.wall_s, 3)} for r in records},
+        "stages": {r.name: {"title": r.title, "status": r.status, "run_status": r.run_status,
+                            "message": r.message, "wall_s": round(r.wall_s, 3)}
+                   for r in records},
         "quantities": {k: v.to_json() for k, v in run.q.items()},
         "simulations": _jsonable(run.sims),
         "parameters": {n: preset(n).to_dict() for n in ("table1", "fig8", "fig9")},
@@ -1702,9 +1917,54 @@ def _cell_text(c: Quantity | None) -> str:
     return _fmt(c.value, 6)
 
 
-def _findings(run: _Run) -> list[str]:
-    """Plain sentences on what reproduces and what does not."""
+def _claims(run: _Run) -> list[str]:
+    """First findings: which of the paper's simulation claims hold, under which motor data
+    (every number from the runs of this report)."""
     out: list[str] = []
+    for name, h1 in (("fig8", "H1 > 0"), ("fig9", "H1 < 0")):
+        pv = PAPER_SIM_THETA[name][1]
+        parts = [f"Paper's claim, Fig. {name[-1]} ({h1}): the machine locks, the π/2 kick "
+                 f"knocks it off and it returns to the same phase difference (paper: θ = {pv} "
+                 "rad)."]
+        c = run.centre.get(name)
+        if c is not None:
+            v = c["verdict"]
+            q = run.q.get(f"theta_sim_centre_{name}")
+            where = (f"With Kloss motors and motor 2 at f2 = {c['f2']:.3f} Hz (centre of the "
+                     f"simulated locking range {c['lock_range'][0]:.3f}–"
+                     f"{c['lock_range'][1]:.3f} Hz, 40 s, kick at 20 s)")
+            value = ""
+            if v.returned and q is not None and q.value is not None:
+                value = (f"; the locked θ is {q.value:.4f} rad, " +
+                         ("within" if q.status == "reproduced" else "not within") +
+                         f" {SIM_THETA_TOL:g} rad of the paper's {pv} rad")
+            parts.append(f"{where}: {'HOLDS' if v.returned else 'does NOT hold'} — "
+                         f"{v.sentence()}{value}.")
+        else:
+            parts.append("No run at the centre of the locking range ("
+                         + run.unavailable.get(f"centre_{name}", "not run") + ").")
+        for suffix, motors in MOTOR_MODELS:
+            sim = run.sims.get(f"{name}{suffix}")
+            if sim is None:
+                continue
+            v = verdicts.KickVerdict.from_summary(sim.get("summary", {}), sim["status"],
+                                                  sim.get("t_fail"))
+            f2 = (sim.get("f_supply") or [None, None])[1]
+            sup = f" ({f2:g} Hz)" if f2 is not None else ""
+            parts.append(f"At the Table 2 supply{sup} with {_MOTOR_NAMES[motors]} "
+                         f"({sim['t_end']:g} s, kick at {sim['t_kick']:g} s): "
+                         f"{'holds' if v.returned else 'does not hold'} — {v.sentence()}.")
+        out.append(" ".join(parts))
+    if run.motor_maps:
+        out.append("Motor data at the Table 2 supply (map below): " + " ".join(
+            f"{m.name}: {m.counts()[3]} of {m.size} variants lock and return."
+            for m in run.motor_maps))
+    return out
+
+
+def _findings(run: _Run) -> list[str]:
+    """Plain sentences on what reproduces and what does not; the paper's claims first."""
+    out: list[str] = _claims(run)
     q = run.q
     n_rep = sum(1 for v in q.values() if v.status == "reproduced")
     n_dif = sum(1 for v in q.values() if v.status == "differs")
@@ -1825,6 +2085,13 @@ def _comparison_body(rows: Sequence[dict[str, Any]]) -> list[list[str]]:
     return body
 
 
+_STAGE_NOTE = (
+    "Stage status: whether the stage's code ran ('ok', 'not available', 'failed'). Run "
+    "status: what the simulated machine did — 'ok' (locked, and back at the same θ within "
+    f"{verdicts.RETURN_TOL:g} rad after the kick), 'stalled at t = … s', 'not locked', 'not "
+    "locked after the kick', 'settling', 'locked at another θ after the kick'.")
+
+
 _COMPARISON_HEADER = ("quantity", "paper", "ours: paper conv.", "ours: consistent",
                       "ours: simulation", "ours: numerical averaging", "unit", "Δ", "δ",
                       "status", "why")
@@ -1847,19 +2114,42 @@ def _table3_body(run: _Run) -> list[list[str]]:
             pct = lambda q: _cell_text(q) + (" %" if q and q.value is not None else "")  # noqa: E731
             body.append([f"{label}, {motors} motors", vt, vs, dl, rel, _cell_text(qp),
                          _cell_text(qc), _cell_text(qs) if qs is None or qs.value is not None
-                         else "n/a: " + qs.note, _cell_text(dp), pct(rp), _cell_text(dc),
-                         pct(rc)])
+                         else "n/a: " + qs.note, _centre_cell(run, name, motors),
+                         _cell_text(dp), pct(rp), _cell_text(dc), pct(rc)])
     return body
+
+
+def _centre_cell(run: _Run, name: str, motors: str) -> str:
+    """Table 3 cell of the run at the centre of the simulated locking range, labelled with
+    the supply used."""
+    if motors != "kloss":
+        return "not run (the locking range is searched with Kloss motors)"
+    c = run.centre.get(name)
+    if c is None:
+        return "n/a: " + run.unavailable.get(f"centre_{name}", "not run")
+    q = run.q.get(f"theta_sim_centre_{name}")
+    value = (_cell_text(q) if q is not None and q.value is not None
+             else f"n/a ({c['verdict'].run_status})")
+    return f"{value}; {c['label']}"
 
 
 _TABLE3_HEADER = ("project", "paper: theory", "paper: simulation", "paper: Δ (rad)",
                   "paper: δ", "ours: theory, paper conv.", "ours: theory, consistent",
-                  "ours: simulation", "ours: Δ (paper conv.)", "ours: δ (paper conv.)",
-                  "ours: Δ (consistent)", "ours: δ (consistent)")
+                  "ours: simulation, Table 2 supply",
+                  "ours: simulation, motor 2 at the centre of the simulated locking range",
+                  "ours: Δ (paper conv.), Table 2 supply",
+                  "ours: δ (paper conv.), Table 2 supply",
+                  "ours: Δ (consistent), Table 2 supply", "ours: δ (consistent), Table 2 supply")
 
 
 def _stage_body(records: Sequence[StageRecord]) -> list[list[str]]:
-    return [[r.name, r.title, r.status, f"{r.wall_s:.2f}", r.message] for r in records]
+    return [[r.name, r.title, r.status, r.run_status or "—", f"{r.wall_s:.2f}", r.message]
+            for r in records]
+
+
+#: Columns of the stage list: the stage's status (did the code run) and the run status
+#: (what the simulated machine did) are separate.
+_STAGE_HEADER = ("stage", "what", "stage status", "run status", "wall (s)", "message")
 
 
 _BEYOND_HEADER = (
@@ -1946,6 +2236,11 @@ def _write_markdown(run: _Run, records: Sequence[StageRecord], rows: Sequence[di
         "",
         _md_table(_BEYOND_HEADER, run.sims.get("beyond", {}).get("rows", [])),
         "",
+        "## How much the verdict depends on the motor",
+        "",
+        *(run.notes.get("motor_map") or
+          [f"Not available: {run.unavailable.get('motor_map', 'not run')}."]),
+        "",
         "## Figures",
         "",
     ]
@@ -1954,8 +2249,8 @@ def _write_markdown(run: _Run, records: Sequence[StageRecord], rows: Sequence[di
                   "", info["caption"], ""]
         parts += [f"- {n}" for n in info["notes"]]
         parts.append("")
-    parts += ["## Stages", "", _md_table(("stage", "what", "status", "wall (s)", "message"),
-                                          _stage_body(records)), ""]
+    parts += ["## Stages", "", _STAGE_NOTE, "", _md_table(_STAGE_HEADER, _stage_body(records)),
+              ""]
     if run.runs:
         parts += ["Simulation runs: " + ", ".join(f"`{p.relative_to(run.out)}`"
                                                   for p in run.runs), ""]
@@ -2029,11 +2324,15 @@ def _write_html(run: _Run, records: Sequence[StageRecord], rows: Sequence[dict[s
         _html_table(_COMPARISON_HEADER, _comparison_body(rows), status_col=9,
                     num_cols=(2, 3, 4, 5, 7, 8)),
         "<h2>Table 3 — error analysis</h2>",
-        _html_table(_TABLE3_HEADER, _table3_body(run), num_cols=tuple(range(1, 12))),
+        _html_table(_TABLE3_HEADER, _table3_body(run), num_cols=tuple(range(1, 13))),
         "<h2>Beyond the paper</h2>",
         *[f"<p>{e(t)}</p>" for t in _beyond_text(run) if t],
         _html_table(_BEYOND_HEADER, run.sims.get("beyond", {}).get("rows", []),
                     num_cols=tuple(range(1, 9))),
+        "<h2>How much the verdict depends on the motor</h2>",
+        *[f"<p>{e(t)}</p>" for t in (run.notes.get("motor_map") or
+                                      [f"Not available: "
+                                       f"{run.unavailable.get('motor_map', 'not run')}."])],
         "<h2>Figures</h2>",
     ]
     for info in run.fig_info:
@@ -2046,8 +2345,8 @@ def _write_html(run: _Run, records: Sequence[StageRecord], rows: Sequence[dict[s
             f"<figcaption>{e(info['caption'])}<ul>{notes}</ul></figcaption></figure>")
     parts += [
         "<h2>Stages</h2>",
-        _html_table(("stage", "what", "status", "wall (s)", "message"), _stage_body(records),
-                    status_col=2, num_cols=(3,)),
+        f"<p class=small>{e(_STAGE_NOTE)}</p>",
+        _html_table(_STAGE_HEADER, _stage_body(records), status_col=2, num_cols=(4,)),
         "<h2>Parameter sets</h2>",
         _html_table(("field", "table1", "fig8", "fig9"),
                     [[k, _fmt(preset("table1").to_dict()[k], 8),
