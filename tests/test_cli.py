@@ -180,3 +180,27 @@ def test_sweep_closed_form_resume_and_plot(tmp_path):
 def test_sweep_needs_one_kind_of_quantity(tmp_path):
     result = run("sweep", "--axis", "kpsi1=1,2", "--store", str(tmp_path / "s.zarr"))
     assert result.exit_code == 2 and "exactly one of --quantity" in result.stderr
+
+
+def _all_nan(params):
+    return {"v": float("nan")}
+
+
+def test_sweep_plot_warns_when_the_variable_is_all_nan(tmp_path):
+    from vibrosync import preset
+    from vibrosync.sweep import sweep
+
+    store = tmp_path / "nan.zarr"
+    sweep(preset("fig8"), {"kpsi1": [4e4, 5e4]}, quantity=_all_nan, executor="serial",
+          store=store)
+    png = tmp_path / "v.png"
+    result = run("sweep-plot", str(store), "v", "--out", str(png))
+    assert result.exit_code == 0 and png.exists()
+    warning = [line for line in result.stderr.splitlines() if line.strip()]
+    assert len(warning) == 1 and "v is NaN at all 2 points" in warning[0]
+    # a variable with numbers draws without a word
+    sweep(preset("fig8"), {"kpsi1": [4e4, 5e4]}, quantity="theta_stable",
+          store=tmp_path / "ok.zarr")
+    result = run("sweep-plot", str(tmp_path / "ok.zarr"), "theta_stable", "--out",
+                 str(tmp_path / "t.png"))
+    assert result.exit_code == 0 and not result.stderr.strip()

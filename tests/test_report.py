@@ -283,3 +283,113 @@ def test_beyond_the_paper_section(run):
     assert "## Beyond the paper" in md and "Same-frequency check (n = 1" in md
     html = result.report_html.read_text(encoding="utf-8")
     assert "<h2>Beyond the paper</h2>" in html
+
+
+@pytest.mark.parametrize("name", ("fig8", "fig9"))
+def test_run_at_the_centre_of_the_locking_range(run, name):
+    # Issue 9, item 4: the machine with motor 2 at the centre of the simulated locking
+    # range found by the beyond stage (not searched again), with the pi/2 kick at 20 s.
+    from vibrosync.locking import LockRange
+    from vibrosync.verdicts import RETURN_TOL, circular_distance, lock_range_centre
+
+    result, summary, _ = run
+    rec = summary["stages"][f"centre_{name}"]
+    assert rec["status"] == "ok"
+    sim = summary["simulations"][f"{name}_centre"]
+    lr = summary["simulations"]["beyond"][name]["lock_range"]
+    centre = lock_range_centre(LockRange(lr["locked_min"], lr["locked_max"],
+                                         lr["unlocked_below"], lr["unlocked_above"],
+                                         lr["tolerance"], ()))
+    assert sim["f2"] == pytest.approx(centre, abs=1e-12)
+    assert lr["locked_min"] <= sim["f2"] <= lr["locked_max"]
+    assert sim["t_kick"] == 20.0 and sim["t_end"] == 40.0
+    s = sim["summary"]
+    theta = _q(summary, f"theta_sim_centre_{name}")
+    if s["locked_after"]:
+        assert theta["value"] == pytest.approx(s["theta_after"])
+    else:
+        assert theta["value"] is None and theta["note"]
+    if sim["returned"]:
+        # "returns" means locked before and after at the same theta
+        assert s["locked_before"] and s["locked_after"]
+        assert circular_distance(s["theta_after"], s["theta_before"]) < RETURN_TOL
+        assert sim["run_status"] == "ok"
+    assert rec["run_status"] == sim["run_status"]
+    # Table 3's simulation column from this run is labelled with the supply used
+    md = result.report_md.read_text(encoding="utf-8")
+    table3 = md.split("## Table 3", 1)[1].split("\n## ", 1)[0]
+    assert "motor 2 at the centre of the simulated locking range" in table3
+    assert f"simulation, f2 = {sim['f2']:.3f} Hz (centre of the locking range" in table3
+    assert (result.out_dir / "figures" / f"{name}_centre_kick_return.png").exists()
+    assert (result.out_dir / "runs" / f"{name}_centre.nc").exists()
+
+
+def test_findings_state_the_claims_first(run):
+    result, summary, _ = run
+    md = result.report_md.read_text(encoding="utf-8")
+    findings = md.split("## Findings", 1)[1].split("\n## ", 1)[0]
+    items = [line for line in findings.splitlines() if line.startswith("- ")]
+    assert items[0].startswith("- Paper's claim, Fig. 8") and items[1].startswith(
+        "- Paper's claim, Fig. 9")
+    for name, item in zip(("fig8", "fig9"), items[:2], strict=True):
+        sim = summary["simulations"][f"{name}_centre"]
+        assert f"f2 = {sim['f2']:.3f} Hz" in item
+        assert ("HOLDS" in item) == bool(sim["returned"])
+        if sim["summary"]["theta_before"] is not None:
+            assert f"{sim['summary']['theta_before']:.4f} rad" in item
+        assert "At the Table 2 supply" in item
+
+
+def test_stage_list_shows_the_run_status(run):
+    # Issue 9, item 7: the stage ran ("ok") is not the same as the machine ran.
+    from vibrosync.verdicts import KickVerdict
+
+    result, summary, _ = run
+    for stage in SIM_STAGES:
+        rec = summary["stages"][stage]
+        sim = summary["simulations"].get(stage.removeprefix("sim_"))
+        if sim is None:
+            continue
+        v = KickVerdict.from_summary(sim["summary"], sim["status"], sim["t_fail"])
+        assert rec["run_status"] == v.run_status != ""
+        if sim["status"] != "ok":
+            assert rec["status"] == "ok" and rec["run_status"].startswith(sim["status"])
+        # motor data printed rounded, with units
+        notes = " ".join(sim["motor_data"])
+        assert "N·m" in notes and "Hz" in notes and not re.search(r"\d\.\d{7,}", notes)
+    md = result.report_md.read_text(encoding="utf-8")
+    stages = md.split("## Stages", 1)[1]
+    assert "| stage | what | stage status | run status |" in stages
+
+
+def test_motor_map(run):
+    # Issue 9, item 5: the verdict at the Table 2 supply over motor data (sweep machinery).
+    from vibrosync.verdicts import RETURN_TOL, VERDICTS, circular_distance
+
+    result, summary, _ = run
+    assert summary["stages"]["motor_map"]["status"] == "ok"
+    cfg = summary["meta"]["settings"]
+    maps = summary["simulations"]["motor_map"]
+    for name in ("fig8", "fig9"):
+        m = maps[name]
+        shape = (len(cfg["map_inertia"]), len(cfg["map_breakdown"]))
+        assert (len(m["verdict"]), len(m["verdict"][0])) == shape
+        assert sum(m["counts"].values()) == shape[0] * shape[1]
+        for code, text in VERDICTS.items():
+            n = sum(row.count(float(code)) for row in m["verdict"])
+            assert m["counts"][text] == n
+            key = f"motor_map_{name}_count_{code if code >= 0 else 'failed'}"
+            assert _q(summary, key)["value"] == n
+        for i, row in enumerate(m["verdict"]):
+            for j, code in enumerate(row):
+                if code == 3:
+                    assert circular_distance(m["theta_after"][i][j],
+                                             m["theta_before"][i][j]) < RETURN_TOL
+                if code == -1:
+                    assert m["status"][i][j] != "ok"
+    md = result.report_md.read_text(encoding="utf-8")
+    section = md.split("## How much the verdict depends on the motor", 1)[1].split("\n## ")[0]
+    for name in ("fig8", "fig9"):
+        n3 = maps[name]["counts"][VERDICTS[3]]
+        assert f"lock and return to the same θ after the kick {n3}" in section
+    assert (result.out_dir / "figures" / "motor_map_verdicts.png").exists()

@@ -496,6 +496,14 @@ def sweep_plot_cmd(
     if var not in ds.data_vars:
         names = ", ".join(map(str, ds.data_vars))
         raise CliError(f"{var!r} is not in the store (variables: {names})")
+    values = np.asarray(ds[var].values, dtype=float) if ds[var].dtype.kind in "fiub" else None
+    if values is not None and not np.any(np.isfinite(values)):
+        statuses = np.asarray(ds["status"].values).ravel() if "status" in ds else []
+        counts = ", ".join(f"{k or 'pending'}: {n}" for k, n in
+                           zip(*np.unique(statuses, return_counts=True), strict=True))
+        typer.echo(f"warning: {var} is NaN at all {values.size} points"
+                   + (f" (status {counts})" if counts else "")
+                   + "; the picture is empty", err=True)
     drawn = plot_sweep(ds, var)
     target = out if out is not None else store.with_name(f"{store.stem}-{var}.png")
     drawn["figure"].savefig(target, dpi=150)

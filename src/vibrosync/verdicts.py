@@ -283,6 +283,9 @@ _MOTOR_FIELDS = (
     ("rated_speed_rpm", "rated speed", "r/min", ".5g"),
     ("rotor_inertia", "rotor inertia", "kg·m²", ".3g"),
     ("voltage", "line voltage", "V", ".4g"),
+    ("Rs", "Rs", "Ω", ".3g"),
+    ("Rr", "Rr", "Ω", ".3g"),
+    ("Lm", "Lm", "H", ".3g"),
     ("speed", "speed", "rad/s", ".5g"),
 )
 
@@ -300,6 +303,9 @@ def motor_text(motor: Any) -> str:
         except (TypeError, ValueError):
             continue
         items.append(f"{label} {f:{fmt}}" + (f" {unit}" if unit else ""))
+    if not hasattr(motor, "rated_torque") and callable(getattr(motor, "breakdown", None)):
+        # a d-q motor: its breakdown torque from the equivalent circuit
+        items.insert(0, f"breakdown torque {float(motor.breakdown()[1]):.3g} N·m")
     return f"{type(motor).__name__}: " + ", ".join(items)
 
 
