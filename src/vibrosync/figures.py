@@ -784,8 +784,9 @@ def kick_return_figure(
     with horizontal lines for ``theory`` (name -> rad, wrapped the same way; the
     conventions ``paper``/``consistent`` in their styles, other names dotted) and
     ``paper_value``; the analysis ``windows`` ((t0, t1), verdict text, locked theta or
-    None) shaded, with their locked values.  (b) the continuous theta minus its value just
-    before the kick (thin: samples; thick: mean over one fundamental period
+    None) shaded, with their locked values.  (b) the continuous theta minus its locked value
+    before the kick (``reference_theta`` on the branch of the first window; thin: samples;
+    thick: mean over one fundamental period
     2 pi / ``fundamental_speed``), with +-``band`` strips at 0 and at the whole turns the
     run reaches: the kick shows as a jump of -pi/2, a return as the decay into a strip (at
     -2 pi after a phase slip).
@@ -838,8 +839,13 @@ def kick_return_figure(
               framealpha=0.9)
 
     ax = axes[0, 1]
-    pre = t < kick_time
-    base = th_raw[pre][-1] if pre.any() else th_raw[0]
+    # the locked value before the kick on the continuous branch of theta: the mean over the
+    # first analysis window (or the 2 s before the kick), moved to reference_theta + 2 pi k
+    w0, w1 = windows[0][0] if windows else (kick_time - 2.0, kick_time)
+    pre = (t >= w0) & (t < min(w1, kick_time))
+    base = float(np.mean(th_raw[pre])) if pre.any() else float(th_raw[0])
+    if reference_theta is not None and np.isfinite(reference_theta):
+        base = ref + 2 * np.pi * round((base - ref) / (2 * np.pi))
     dev = th_raw - base
     out["lines"] += ax.plot(t, dev, linewidth=0.3, color="0.6", rasterized=True,
                             label="samples")
@@ -866,8 +872,8 @@ def kick_return_figure(
     _pi_ticks(ax, d_lo, d_hi)
     ax.set_xlim(t[0], t[-1])
     ax.set_xlabel("time t (s)")
-    ax.set_ylabel("θ(t) − θ(just before the kick) (rad)")
-    ax.set_title("(b) continuous θ relative to its value before the kick")
+    ax.set_ylabel("θ(t) − θ locked before the kick (rad)")
+    ax.set_title("(b) continuous θ relative to its locked value before the kick")
     ax.legend(loc="lower left", fontsize=7, framealpha=0.9)
     fig.suptitle(title)
     return out

@@ -1226,7 +1226,7 @@ def _stage_avg(run: _Run, name: str, suffix: str, motors: str) -> None:
     why = ("" if stable else
            f"motor 2's supply {f0:g} Hz lies outside the predicted locking range "
            f"[{lo:.4f}, {hi:.4f}] Hz: no locked state")
-    paper_theta = {"fig8": (0.76, "0.76"), "fig9": (3.402, "3.402")}[name]
+    paper_theta = PAPER_SIM_THETA[name]
     run.add(make_quantity(
         f"theta_avg_{tag}", f"locked SPD at the Table 2 supply, numerical averaging, {name}, "
         f"{label}", stable[0] if stable else None, paper_theta[0], "rad", src, "averaging",
@@ -1238,7 +1238,7 @@ def _stage_avg(run: _Run, name: str, suffix: str, motors: str) -> None:
     run.add(make_quantity(
         f"theta_avg_center_{tag}", f"SPD of balanced motors (centre of the locking range), "
         f"numerical averaging, {name}, {label}", float(res.theta_center),
-        {"fig8": 0.8946, "fig9": 3.334}[name], "rad", src, "averaging",
+        PAPER_THEORY_THETA[name][0], "rad", src, "averaging",
         relation="info", note="the closed form's counterpart without the eps truncation"))
     mult = [float(v) for v in np.atleast_1d(getattr(res, "locked_multiplier", []))]
     if stable and mult:
@@ -1526,8 +1526,8 @@ def _stage_centre(run: _Run, name: str) -> None:
         "(Section 7). (a) θ (wrapped to ±π about its locked value before the kick) with "
         "the closed-form SPD of both conventions, the Adler-fit "
         "θc of the simulated locking range and the paper's simulated value; shaded: the "
-        "windows of the lock verdicts. (b) the continuous θ minus its value just before the "
-        "kick: the kick throws it by −π/2; 'returns' means locked again inside a "
+        "windows of the lock verdicts. (b) the continuous θ minus its locked value before "
+        "the kick: the kick throws it by −π/2; 'returns' means locked again inside a "
         f"±{verdicts.RETURN_TOL:g} rad strip (at 0, or at a multiple of 2π after a phase "
         "slip).", notes)
     run.notes[f"centre_{name}"] = notes
