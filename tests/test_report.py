@@ -364,7 +364,7 @@ def test_stage_list_shows_the_run_status(run):
 
 def test_motor_map(run):
     # Issue 9, item 5: the verdict at the Table 2 supply over motor data (sweep machinery).
-    from vibrosync.verdicts import RETURN_TOL, VERDICTS, circular_distance
+    from vibrosync.verdicts import FAILED, RETURN_TOL, RETURNS, VERDICTS, circular_distance
 
     result, summary, _ = run
     assert summary["stages"]["motor_map"]["status"] == "ok"
@@ -382,14 +382,14 @@ def test_motor_map(run):
             assert _q(summary, key)["value"] == n
         for i, row in enumerate(m["verdict"]):
             for j, code in enumerate(row):
-                if code == 3:
+                if code == RETURNS:
                     assert circular_distance(m["theta_after"][i][j],
                                              m["theta_before"][i][j]) < RETURN_TOL
-                if code == -1:
+                if code == FAILED:
                     assert m["status"][i][j] != "ok"
     md = result.report_md.read_text(encoding="utf-8")
     section = md.split("## How much the verdict depends on the motor", 1)[1].split("\n## ")[0]
     for name in ("fig8", "fig9"):
-        n3 = maps[name]["counts"][VERDICTS[3]]
+        n3 = maps[name]["counts"][VERDICTS[RETURNS]]
         assert f"lock and return to the same θ after the kick {n3}" in section
     assert (result.out_dir / "figures" / "motor_map_verdicts.png").exists()

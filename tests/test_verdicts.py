@@ -12,7 +12,13 @@ from vibrosync import preset, simulation
 from vibrosync.locking import LockRange
 from vibrosync.quantities import SimulationPoint
 from vibrosync.verdicts import (
+    FAILED,
+    MOVED,
+    NOT_LOCKED,
     RETURN_TOL,
+    RETURNS,
+    SETTLING,
+    SLIPS,
     VERDICTS,
     KickVerdict,
     PairedMotorPoint,
@@ -34,30 +40,35 @@ def test_returned_is_a_circular_comparison():
     # 6.27 and 0.01 rad lie 0.023 rad apart across 2 pi: the same locked state
     v = KickVerdict.from_summary(_summary(True, True, 6.27, 0.01))
     assert v.return_distance == pytest.approx(2 * math.pi - 6.26)
-    assert v.returned and v.code == 3 and v.run_status == "ok"
+    assert v.returned and v.code == RETURNS and v.run_status == "ok"
     assert "back at the same θ" in v.sentence()
     # locked again, but 0.1 rad away: not "returned"
     w = KickVerdict.from_summary(_summary(True, True, 1.0, 1.0 + 2 * RETURN_TOL))
-    assert not w.returned and w.code == 2
+    assert not w.returned and w.moved and w.code == MOVED
     assert w.run_status == "locked at another θ after the kick"
     assert "did not return" in w.sentence()
+    # the simulator's own "moved" state (it then withholds theta_after)
+    m = KickVerdict.from_summary(_summary(True, False, 1.0, None, state_after="moved",
+                                          returned=False))
+    assert m.code == MOVED and not m.returned and "another θ" in m.sentence()
 
 
 def test_run_status_says_what_the_machine_did():
     stalled = KickVerdict.from_summary(_summary(None, None, None, None), "stalled", 2.13)
-    assert stalled.code == -1 and stalled.run_status == "stalled at t = 2.13 s"
+    assert stalled.code == FAILED and stalled.run_status == "stalled at t = 2.13 s"
     assert stalled.sentence() == "the run stalled at t = 2.13 s"
     slipped = KickVerdict.from_summary(_summary(True, False, 5.14, None))
-    assert slipped.code == 1 and slipped.run_status == "not locked after the kick"
+    assert slipped.code == SLIPS and slipped.run_status == "not locked after the kick"
     assert "θ drifts -0.7 rad/s" in slipped.sentence()
     never = KickVerdict.from_summary(_summary(False, False, None, None))
-    assert never.code == 0 and never.run_status == "not locked"
+    assert never.code == NOT_LOCKED and never.run_status == "not locked"
     # a simulator that calls a window "settling", or says theta did not return, wins
     settling = KickVerdict.from_summary(_summary(True, False, 1.0, None, state_after="settling"))
-    assert settling.run_status == "settling"
+    assert settling.run_status == "settling" and settling.code == SETTLING
+    assert "still settling after the kick" in settling.sentence()
     vetoed = KickVerdict.from_summary(_summary(True, True, 1.0, 1.0, returned=False))
     assert not vetoed.returned
-    assert set(VERDICTS) == {-1, 0, 1, 2, 3}
+    assert set(VERDICTS) == {FAILED, NOT_LOCKED, SLIPS, SETTLING, MOVED, RETURNS}
 
 
 def test_lock_range_centre_uses_the_bisected_edges():
@@ -94,12 +105,16 @@ def test_paired_axes_change_both_exciters():
     opts = {"t_end": 2.0, "events": (simulation.Kick(t=1.0),)}
     point = PairedMotorPoint(opts)
     assert point.accepts_axis("jo") and point.accepts_axis("motors.breakdown_ratio")
+    assert point.accepts_axis("motors.rotor_inertia")
     assert point.accepts_axis("motor2.f_supply") and not point.accepts_axis("motors.nosuch")
     p = preset("fig8")
-    got = point(p, extra={"jo": 0.01, "motors.breakdown_ratio": 3.0})
+    got = point(p, extra={"jo": 0.01, "motors.breakdown_ratio": 3.0,
+                          "motors.rotor_inertia": 0.02})
     ref = SimulationPoint(opts)(p.replace(jo1=0.01, jo2=0.01),
                                 extra={"motor1.breakdown_ratio": 3.0,
-                                       "motor2.breakdown_ratio": 3.0})
+                                       "motor2.breakdown_ratio": 3.0,
+                                       "motor1.rotor_inertia": 0.02,
+                                       "motor2.rotor_inertia": 0.02})
     for key in ("speeds_after_1", "speeds_after_2", "drift_after", "drift_before"):
         assert got[key] == ref[key]
     # and it is a different machine from the base one
@@ -109,18 +124,19 @@ def test_paired_axes_change_both_exciters():
 
 
 def test_motor_map_is_consistent_with_its_runs():
-    m = motor_map(preset("fig8"), {"jo": [0.0, 0.01], "motors.breakdown_ratio": [3.0]},
+    m = motor_map(preset("fig8"), {"motors.rotor_inertia": [0.003, 0.01],
+                                   "motors.breakdown_ratio": [3.0]},
                   name="fig8", t_end=8.0, t_kick=4.0, units=("kg·m²", ""))
     assert m.values("verdict").shape == (2, 1)
     counts = m.counts()
     assert sum(counts.values()) == m.size == 2
     v, tb, ta = m.values("verdict"), m.values("theta_before"), m.values("theta_after")
     for i in range(2):
-        if v[i, 0] == 3:
+        if v[i, 0] == RETURNS:
             assert circular_distance(ta[i, 0], tb[i, 0]) < RETURN_TOL
-        if v[i, 0] == 1:  # knocked out of lock: locked before, no theta after
+        if v[i, 0] == SLIPS:  # knocked out of lock: locked before, no theta after
             assert np.isfinite(tb[i, 0]) and not np.isfinite(ta[i, 0])
-    text = map_reading([m], {"jo": "inertia"})
-    assert f"lock and return to the same θ after the kick {counts[3]}" in text
+    text = map_reading([m], {"motors.rotor_inertia": "inertia"})
+    assert f"lock and return to the same θ after the kick {counts[RETURNS]}" in text
     d = m.to_dict()
-    assert d["coords"]["jo"] == [0.0, 0.01] and len(d["verdict"]) == 2
+    assert d["coords"]["motors.rotor_inertia"] == [0.003, 0.01] and len(d["verdict"]) == 2

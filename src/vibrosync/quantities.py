@@ -346,12 +346,19 @@ class SimulationPoint:
             pass
 
     def __call__(self, params: Params, extra: Mapping[str, float] | None = None) -> dict[str, Any]:
+        return self.outputs(self.run(params, extra))
+
+    def run(self, params: Params, extra: Mapping[str, float] | None = None) -> Any:
+        """The point's :class:`~vibrosync.simulation.SimulationResult`."""
         from vibrosync.simulation import simulate
 
         options = {k: v for k, v in self.options.items()
                    if k not in ("motor_kind", "motor_overrides")}
         options["motors"] = self._motors(params, extra or {})
-        result = simulate(params, **options)
+        return simulate(params, **options)
+
+    def outputs(self, result: Any) -> dict[str, Any]:
+        """The numbers a sweep stores for one run (see the class docstring)."""
         out: dict[str, Any] = {}
         summary = result.summary()
         for key, value in summary.items():

@@ -356,10 +356,10 @@ class _Settings:
     avg_models: tuple[str, ...] = ("kloss", "dq")
     wm_range: tuple[float, float] = (2.0, 250.0)
     omega_range: tuple[float, float] = (0.5, 250.0)
-    #: motor map (Table 2 supply): the blocks' own inertia jo1 = jo2 (kg*m^2, a motor
-    #: rotor's inertia adds to it; catalogue 4-pole rotors of 1-7.5 kW are 0.003-0.03) x
+    #: motor map (Table 2 supply): both motors' rotor inertia (kg*m^2, added to the block's
+    #: m r^2; catalogue 4-pole rotors of 1-7.5 kW are 0.003-0.03, 0 = the bare block) x
     #: both motors' breakdown ratio; runs of t_end with the kick at t_kick; workers
-    map_inertia: tuple[float, ...] = (0.0, 0.005, 0.01, 0.02, 0.04)
+    map_inertia: tuple[float, ...] = (0.0, 0.003, 0.01, 0.02, 0.03)
     map_breakdown: tuple[float, ...] = (2.0, 2.5, 3.0, 4.0)
     map_workers: int | str = 2
 
@@ -368,7 +368,7 @@ _FULL = _Settings(n_wm=1000, n_ky1=1000, n_omega=6000, n_period=1441, n_kpsi1=11
                   n_kpsi2=1001, n_rl=1201, t_end=40.0, t_kick=KICK_TIME)
 _QUICK = _Settings(n_wm=120, n_ky1=100, n_omega=800, n_period=361, n_kpsi1=111,
                    n_kpsi2=101, n_rl=121, t_end=20.0, t_kick=10.0, n_avg_theta=10,
-                   avg_models=("kloss",), map_inertia=(0.0, 0.01), map_breakdown=(2.5, 3.0),
+                   avg_models=("kloss",), map_inertia=(0.003, 0.01), map_breakdown=(2.5, 3.0),
                    map_workers="serial")
 
 
@@ -519,7 +519,7 @@ def reproduce(
         *[(f"centre_{fig}", f"Fig. {fig[-1]}: simulation with motor 2 at the centre of the "
            "simulated locking range, Kloss motors, π/2 kick at 20 s", _centre_stage(fig))
           for fig in ("fig8", "fig9")],
-        ("motor_map", "How much the verdict depends on the motor: map over block inertia x "
+        ("motor_map", "How much the verdict depends on the motor: map over rotor inertia x "
                       "breakdown ratio at the Table 2 supply", _stage_motor_map),
         ("tables", "Table 3 and the comparison table", _stage_tables),
     ]
@@ -1535,11 +1535,13 @@ def _stage_centre(run: _Run, name: str) -> None:
 
 #: Text of the motor-map axes: (axis, label, unit).
 _MAP_AXES = (
-    (verdicts.JO_AXIS, "block inertia jo1 = jo2 (a motor rotor's inertia adds to it)", "kg·m²"),
-    ("motors.breakdown_ratio", "breakdown ratio of both motors", ""),
+    ("motors.rotor_inertia", "motor rotor inertia, both motors", "kg·m²"),
+    ("motors.breakdown_ratio", "breakdown ratio, both motors", ""),
 )
 #: Colours of the verdict codes in the motor map.
-_VERDICT_COLOURS = {-1: "#555555", 0: "#d9d9d9", 1: "#f4a582", 2: "#92c5de", 3: "#1a9850"}
+_VERDICT_COLOURS = {verdicts.FAILED: "#555555", verdicts.NOT_LOCKED: "#d9d9d9",
+                    verdicts.SLIPS: "#f4a582", verdicts.SETTLING: "#fee08b",
+                    verdicts.MOVED: "#92c5de", verdicts.RETURNS: "#1a9850"}
 
 
 def _stage_motor_map(run: _Run) -> None:
@@ -1555,12 +1557,13 @@ def _stage_motor_map(run: _Run) -> None:
                                units=(unit_i, unit_b), executor=c.map_workers)
             for name in ("fig8", "fig9")]
     run.motor_maps = maps
-    reading = verdicts.map_reading(maps, {ax_i: "block inertia jo1 = jo2",
+    reading = verdicts.map_reading(maps, {ax_i: "motor rotor inertia",
                                           ax_b: "breakdown ratio"})
     run.notes["motor_map"] = [reading]
     run.sims["motor_map"] = {m.name: m.to_dict() for m in maps}
     run.run_status["motor_map"] = "; ".join(
-        f"{m.name}: {m.counts()[3]} of {m.size} return, {m.counts()[-1]} did not finish"
+        f"{m.name}: {m.counts()[verdicts.RETURNS]} of {m.size} return, "
+        f"{m.counts()[verdicts.FAILED]} did not finish"
         for m in maps)
     for m in maps:
         for code, n in m.counts().items():
@@ -1573,11 +1576,15 @@ def _stage_motor_map(run: _Run) -> None:
     def cell(m: Any, i: int, j: int) -> str:
         code = m.values("verdict")[i, j]
         ta, tb = m.values("theta_after")[i, j], m.values("theta_before")[i, j]
-        if code in (2, 3):
+        if code == verdicts.RETURNS:
             return f"{ta:.2f}"
-        if code == 1:
+        if code == verdicts.MOVED:
+            return f"{tb:.2f}→other θ"
+        if code == verdicts.SLIPS:
             return f"{tb:.2f}→slip"
-        if code == -1:
+        if code == verdicts.SETTLING:
+            return f"{tb:.2f}→settling"
+        if code == verdicts.FAILED:
             return str(np.asarray(m.dataset["status"].values)[i, j])
         return "no lock"
 
@@ -1585,7 +1592,7 @@ def _stage_motor_map(run: _Run) -> None:
                "text": [[cell(m, i, j) for j in range(m.coords(1).size)]
                         for i in range(m.coords(0).size)],
                "title": f"{m.name} (Fig. {m.name[-1]} machine), Table 2 supply",
-               "xlabel": lab_b, "ylabel": f"{lab_i.split(' (')[0]} ({unit_i})"}
+               "xlabel": lab_b, "ylabel": f"{lab_i} ({unit_i})"}
               for m in maps]
     drawn = figures.verdict_maps(
         panels, {code: (text, _VERDICT_COLOURS[code]) for code, text in
@@ -1596,13 +1603,29 @@ def _stage_motor_map(run: _Run) -> None:
         drawn["figure"], "motor_map_verdicts",
         "How much the verdict depends on the motor",
         f"Verdict of the kicked run (π/2 on EB2 at t = {c.t_kick:g} s, {c.t_end:g} s) at the "
-        "Table 2 supply with Kloss motors sized to the load, over the blocks' own inertia "
-        f"jo1 = jo2 ({unit_i}; a motor rotor's inertia on the shaft adds to it) and both "
-        "motors' breakdown ratio; computed with vibrosync.sweep.sweep "
-        "(verdicts.PairedMotorPoint). Cell text: θ after the kick (rad) where locked, θ "
-        "before the kick where the kick knocked it out of lock, the run status where the "
-        f"run stopped. 'returns': locked again within {verdicts.RETURN_TOL:g} rad of θ before "
-        "the kick.")
+        "Table 2 supply with Kloss motors sized to the load, over both motors' rotor inertia "
+        f"({unit_i}; it adds to the block's m r² = {_block_inertia_text()}; the catalogue "
+        f"value for the sized motors is {_catalogue_inertia_text()}) and both motors' "
+        "breakdown ratio; computed with vibrosync.sweep.sweep (verdicts.PairedMotorPoint, "
+        "axes motors.rotor_inertia x motors.breakdown_ratio). Cell text: θ after the kick "
+        "(rad) where it returned; θ before the kick and what the kick did where it did not "
+        "return; the run status where the run stopped. 'returns': locked again within "
+        f"{verdicts.RETURN_TOL:g} rad of θ before the kick.")
+
+
+def _block_inertia_text() -> str:
+    p = preset("fig8")
+    return f"{float(p.mo1 * p.r ** 2):.4g} kg·m² (EB1), {float(p.mo2 * p.r ** 2):.4g} kg·m² (EB2)"
+
+
+def _catalogue_inertia_text() -> str:
+    from vibrosync import simulation
+
+    out = []
+    for name in ("fig8", "fig9"):
+        m1, m2 = simulation.default_motors(preset(name), "kloss")
+        out.append(f"{m1.inertia:.2g} and {m2.inertia:.2g} kg·m² ({name})")
+    return ", ".join(out)
 
 
 def _dominant_line(data: Any, var: str, win: tuple[float, float]
@@ -1957,7 +1980,7 @@ def _claims(run: _Run) -> list[str]:
         out.append(" ".join(parts))
     if run.motor_maps:
         out.append("Motor data at the Table 2 supply (map below): " + " ".join(
-            f"{m.name}: {m.counts()[3]} of {m.size} variants lock and return."
+            f"{m.name}: {m.counts()[verdicts.RETURNS]} of {m.size} variants lock and return."
             for m in run.motor_maps))
     return out
 

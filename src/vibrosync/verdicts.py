@@ -31,10 +31,17 @@ import numpy as np
 
 from vibrosync.params import ParameterError, Params
 from vibrosync.quantities import SimulationPoint
+from vibrosync.simulation import RETURN_TOL
 
 __all__ = [
     "RETURN_TOL",
     "VERDICTS",
+    "FAILED",
+    "NOT_LOCKED",
+    "SLIPS",
+    "SETTLING",
+    "MOVED",
+    "RETURNS",
     "KickVerdict",
     "circular_distance",
     "lock_range_centre",
@@ -48,18 +55,17 @@ __all__ = [
 
 TWO_PI = 2.0 * math.pi
 
-#: theta has "returned" after a kick when it is locked again within this circular distance
-#: of its locked value before the kick, rad.  0.05 rad is what a drift at the lock
-#: criterion's limit (DRIFT_TOL = 0.01 rad/s) moves theta over a 5 s window.
-RETURN_TOL = 0.05
-
-#: Verdict codes of a kicked run (the ``verdict`` variable of a motor map) and their text.
+#: Verdict codes of a kicked run (the ``verdict`` variable of a motor map).
+FAILED, NOT_LOCKED, SLIPS, SETTLING, MOVED, RETURNS = -1, 0, 1, 2, 3, 4
+#: Their text.  theta has "returned" when it is locked again within
+#: :data:`vibrosync.simulation.RETURN_TOL` of its locked value before the kick.
 VERDICTS: dict[int, str] = {
-    -1: "run did not finish (stalled or diverged)",
-    0: "not locked before the kick",
-    1: "locked before, not after the kick",
-    2: "locked before and after, at another θ",
-    3: "locked, returns after the kick",
+    FAILED: "run did not finish (stalled or diverged)",
+    NOT_LOCKED: "not locked before the kick",
+    SLIPS: "locked before; phase slips after the kick",
+    SETTLING: "locked before; still settling at the end",
+    MOVED: "locked before; locked again at another θ",
+    RETURNS: "locked, returns to the same θ after the kick",
 }
 
 
@@ -165,15 +171,29 @@ class KickVerdict:
                 and d < RETURN_TOL and self.summary_returned is not False)
 
     @property
+    def moved(self) -> bool:
+        """Locked before and after the kick, but at another theta (the simulator's state
+        "moved", or both thetas known and further apart than RETURN_TOL)."""
+        if self.state_after == "moved":
+            return True
+        d = self.return_distance
+        return bool(self.locked_before and self.locked_after and d is not None
+                    and d >= RETURN_TOL)
+
+    @property
     def code(self) -> int:
         """Key of :data:`VERDICTS`."""
         if self.status != "ok":
-            return -1
+            return FAILED
         if not self.locked_before:
-            return 0
-        if not self.locked_after:
-            return 1
-        return 3 if self.returned else 2
+            return NOT_LOCKED
+        if self.returned:
+            return RETURNS
+        if self.moved:
+            return MOVED
+        if self.state_after == "settling":
+            return SETTLING
+        return SLIPS
 
     @property
     def settling(self) -> bool:
@@ -194,9 +214,9 @@ class KickVerdict:
             return "settling"
         if not self.locked_before:
             return "not locked"
-        if not self.locked_after:
-            return "not locked after the kick"
-        return "locked at another θ after the kick"
+        if self.moved:
+            return "locked at another θ after the kick"
+        return "not locked after the kick"
 
     def sentence(self) -> str:
         """One clause with the numbers: "locked at θ = 6.2279 rad before the kick, ..."."""
@@ -207,8 +227,14 @@ class KickVerdict:
                                   self.drift_before),
                                  ("after", self.locked_after, self.theta_after,
                                   self.drift_after)):
+            state = self.state_before if when == "before" else self.state_after
             if lk:
                 parts.append(f"locked {when} the kick at θ = {th:.4f} rad")
+            elif state == "moved":
+                parts.append(f"locked {when} the kick at another θ (the kick moved it)")
+            elif state == "settling":
+                drift = f" (θ still moves {dr:.3g} rad/s)" if dr is not None else ""
+                parts.append(f"still settling {when} the kick{drift}")
             else:
                 drift = f" (θ drifts {dr:.3g} rad/s)" if dr is not None else ""
                 parts.append(f"not locked {when} the kick{drift}")
@@ -222,8 +248,6 @@ class KickVerdict:
                      f"{d:.4f} rad < {RETURN_TOL:g} rad)")
         elif d is not None:
             text += f": θ did not return (|Δθ| = {d:.4f} rad ≥ {RETURN_TOL:g} rad)"
-        if self.settling:
-            text += "; the simulator calls the run still settling"
         return text
 
 
@@ -281,7 +305,7 @@ _MOTOR_FIELDS = (
     ("breakdown_ratio", "breakdown ratio", "", ".3g"),
     ("f_supply", "supply", "Hz", ".6g"),
     ("rated_speed_rpm", "rated speed", "r/min", ".5g"),
-    ("rotor_inertia", "rotor inertia", "kg·m²", ".3g"),
+    ("inertia", "rotor inertia", "kg·m²", ".3g"),
     ("voltage", "line voltage", "V", ".4g"),
     ("Rs", "Rs", "Ω", ".3g"),
     ("Rr", "Rr", "Ω", ".3g"),
@@ -349,10 +373,9 @@ class PairedMotorPoint(SimulationPoint):
                 per_motor[f"motor2.{attr}"] = value
             else:
                 per_motor[name] = value
-        out = super().__call__(params, extra=per_motor)
-        v = KickVerdict.from_summary(
-            {k: (None if isinstance(x, float) and math.isnan(x) else x)
-             for k, x in out.items()}, status=str(out.get("status", "ok")))
+        result = self.run(params, per_motor)
+        out = self.outputs(result)
+        v = KickVerdict.from_result(result)
         out["verdict"] = float(v.code)
         out["returned"] = 1.0 if v.returned else 0.0
         d = v.return_distance
@@ -489,13 +512,14 @@ def map_reading(maps: Sequence[MotorMap], labels: Mapping[str, str] | None = Non
         n_total += n
         ax = [labels.get(a, a) for a in m.axes]
         head = (f"{m.name}, {n} motor variants ({ax[0]} × {ax[1]}): lock and return to the "
-                f"same θ after the kick {c[3]}, lock again at another θ {c[2]}, knocked out "
-                f"of lock {c[1]}, never lock {c[0]}, run does not finish (stall or "
-                f"divergence) {c[-1]}")
-        ret = m.where(3)
+                f"same θ after the kick {c[RETURNS]}, lock again at another θ {c[MOVED]}, "
+                f"still settling {c[SETTLING]}, phase slips after the kick {c[SLIPS]}, never "
+                f"lock {c[NOT_LOCKED]}, run does not finish (stall or divergence) "
+                f"{c[FAILED]}")
+        ret = m.where(RETURNS)
         if ret:
             returns_somewhere.append(m.name)
-            th = m.values("theta_after")[m.values("verdict") == 3]
+            th = m.values("theta_after")[m.values("verdict") == RETURNS]
             rows, cols = [r for r, _ in ret], [k for _, k in ret]
             head += (f"; the returning variants span {ax[0]} {_span(rows, m.units[0])} and "
                      f"{ax[1]} {_span(cols, m.units[1])}, with θ after the "
