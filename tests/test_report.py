@@ -302,7 +302,13 @@ def test_run_at_the_centre_of_the_locking_range(run, name):
                                          lr["tolerance"], ()))
     assert sim["f2"] == pytest.approx(centre, abs=1e-12)
     assert lr["locked_min"] <= sim["f2"] <= lr["locked_max"]
-    assert sim["t_kick"] == 20.0 and sim["t_end"] == 40.0
+    # Section 7's 40 s run; a longer one only when that one ended still settling
+    assert sim["t_kick"] == 20.0 and sim["attempts"][0]["t_end"] == 40.0
+    assert sim["t_end"] == sim["attempts"][-1]["t_end"]
+    if len(sim["attempts"]) > 1:
+        first = sim["attempts"][0]
+        assert first["run_status"] == "settling" and first["t_needed"] is not None
+        assert sim["t_end"] >= first["t_needed"]
     s = sim["summary"]
     theta = _q(summary, f"theta_sim_centre_{name}")
     if s["locked_after"]:
@@ -314,7 +320,10 @@ def test_run_at_the_centre_of_the_locking_range(run, name):
         assert s["locked_before"] and s["locked_after"]
         assert circular_distance(s["theta_after"], s["theta_before"]) < RETURN_TOL
         assert sim["run_status"] == "ok"
-    assert rec["run_status"] == sim["run_status"]
+    # the stage list gives every run's status, the deciding one last
+    assert rec["run_status"].endswith(sim["run_status"])
+    if len(sim["attempts"]) > 1:
+        assert rec["run_status"].startswith("40 s run: settling")
     # Table 3's simulation column from this run is labelled with the supply used
     md = result.report_md.read_text(encoding="utf-8")
     table3 = md.split("## Table 3", 1)[1].split("\n## ", 1)[0]

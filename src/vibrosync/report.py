@@ -1440,7 +1440,8 @@ def _centre_stage(fig: str) -> Callable[[_Run], None]:
 def _stage_centre(run: _Run, name: str) -> None:
     """Section 7's scenario (40 s, pi/2 kick at 20 s) with motor 2's supply at the centre of
     the locking range the beyond stage found: does the machine lock, get knocked off and
-    come back to the same phase difference?"""
+    come back to the same phase difference?  A run still settling at 40 s is followed by
+    one as long as the simulator says the decision needs (verdicts.centre_run)."""
     sim = _need("simulation", "paper_kick", "default_motors")
     from vibrosync import figures
 
@@ -1448,39 +1449,44 @@ def _stage_centre(run: _Run, name: str) -> None:
     if lr is None:
         raise _Unavailable(run.unavailable.get("beyond") or
                            f"no simulated locking range of {name} (see Beyond the paper)")
-    f2 = verdicts.lock_range_centre(lr)
     p = preset(name)
     kick = sim.paper_kick()
-    t_end = 2.0 * kick.t  # Section 7: 40 s with the kick at 20 s (also in the quick run)
-    res = verdicts.run_at_supply(p, f2, motors="kloss", t_end=t_end, events=(kick,))
+    # Section 7: 40 s with the kick at 20 s (also in the quick run: 40 s cost < 1 s)
+    cr = verdicts.centre_run(p, lr, kick=kick, t_end=2.0 * kick.t, motors="kloss")
+    res, v, f2 = cr.result, cr.verdict, cr.f2
     path = run.out / "runs" / f"{name}_centre.nc"
     res.to_netcdf(path)
     run.runs.append(path)
-    v = verdicts.KickVerdict.from_result(res)
     before, after = res.windows()
     f2_table2 = float(sim.default_motors(p, "kloss")[1].f_supply)
     label = (f"simulation, f2 = {f2:.3f} Hz (centre of the locking range "
-             f"{lr.locked_min:.3f}–{lr.locked_max:.3f} Hz)")
+             f"{lr.locked_min:.3f}–{lr.locked_max:.3f} Hz)"
+             + (f", {cr.t_end:g} s run" if cr.extended else ""))
+    history = "; ".join(f"{t:g} s run: {a.run_status}" for t, a in cr.attempts)
     run.centre[name] = {"f2": f2, "f2_table2": f2_table2, "verdict": v, "label": label,
-                        "lock_range": (lr.locked_min, lr.locked_max)}
-    run.run_status[f"centre_{name}"] = v.run_status
+                        "lock_range": cr.lock_range, "t_end": cr.t_end, "history": history,
+                        "attempts": cr.attempts}
+    run.run_status[f"centre_{name}"] = (history if cr.extended else v.run_status)
     run.sims[f"{name}_centre"] = {
-        "f2": f2, "f2_table2": f2_table2, "label": label, "t_end": t_end, "t_kick": kick.t,
-        "window_before": before, "window_after": after, "status": v.status,
-        "t_fail": v.t_fail, "run_status": v.run_status, "returned": v.returned,
-        "return_distance": v.return_distance, "summary": dict(res.summary()),
+        "f2": f2, "f2_table2": f2_table2, "label": label, "t_end": cr.t_end,
+        "t_kick": kick.t, "window_before": before, "window_after": after,
+        "status": v.status, "t_fail": v.t_fail, "run_status": v.run_status,
+        "returned": v.returned, "return_distance": v.return_distance, "cycles": v.cycles,
+        "attempts": [{"t_end": t, "run_status": a.run_status, "returned": a.returned,
+                      "t_needed": a.t_needed, "relaxation_time": a.relaxation_time}
+                     for t, a in cr.attempts],
+        "summary": dict(res.summary()),
         "motor_data": [verdicts.motor_text(m) for m in res.motors],
     }
     pv, pt = PAPER_SIM_THETA[name]
-    src = (f"verdicts.run_at_supply({name}, f2 = centre of locking.simulated_lock_range, "
-           f"t_end={t_end:g}, paper_kick()).summary()")
+    src = (f"verdicts.centre_run({name}, f2 = centre of locking.simulated_lock_range, "
+           f"paper_kick()), {cr.t_end:g} s")
     why = f"run {v.run_status}" if v.status != "ok" else ""
     run.add(make_quantity(
         f"theta_sim_centre_{name}", f"simulated SPD after the kick, {name}, Kloss motors, "
         f"{label}", v.theta_after, pv, "rad", src, "simulation", paper_text=pt,
         tolerance=SIM_THETA_TOL, period=TWO_PI,
-        unavailable=why or f"not locked after the kick (θ drifts {_fmt(v.drift_after, 3)} "
-                           "rad/s): no SPD to report",
+        unavailable=why or f"{v.run_status} after the kick: no SPD to report",
         note=f"tolerance {SIM_THETA_TOL:g} rad: the paper accepts its own 0.1346 rad "
              "theory-simulation gap"))
     run.add(make_quantity(
@@ -1495,7 +1501,7 @@ def _stage_centre(run: _Run, name: str) -> None:
         f"returned_centre_{name}", f"θ back within {verdicts.RETURN_TOL:g} rad of its value "
         f"before the kick, {name}, f2 at the range centre (1 = yes)",
         1.0 if v.returned else 0.0, None, "1", "verdicts.KickVerdict.returned", "simulation",
-        relation="info", note=v.run_status))
+        relation="info", note=history))
     fit = getattr(lr, "fit", None)
     theory: dict[str, float | None] = {}
     for conv in CONVENTIONS:
@@ -1503,31 +1509,37 @@ def _stage_centre(run: _Run, name: str) -> None:
         theory[conv] = None if q is None else q.value
     if fit is not None:
         theory["simulated θc (Adler fit of the locking range)"] = float(fit.theta_center)
-    verdict_b = ("before the kick: locked" if v.locked_before else
-                 "before the kick: NOT locked")
+    states = {"locked": "locked", "settling": "still settling", "moved": "locked elsewhere",
+              "drifting": "NOT locked"}
+    verdict_b = f"before the kick: {states.get(v.state_before or '', 'NOT locked')}"
     verdict_a = ("after: locked, returned" if v.returned else
-                 "after: locked at another θ" if v.locked_after else "after: NOT locked")
+                 f"after: {states.get(v.state_after or '', 'NOT locked')}")
     title = (f"Fig. {name[-1]} machine, Kloss motors, motor 2 at f2 = {f2:.3f} Hz (centre of "
              f"the simulated locking range; Table 2: {f2_table2:g} Hz); π/2 kick on EB2 at "
-             f"t = {kick.t:g} s\nrun status: {v.run_status}"
+             f"t = {kick.t:g} s\nrun status: {history}"
              + (" (locked, knocked off by the kick, back at the same θ)" if v.returned else ""))
     drawn = figures.kick_return_figure(
         res.data, title=title, kick_time=kick.t, theory=theory,
         windows=((before, verdict_b, v.theta_before), (after, verdict_a, v.theta_after)),
         reference_theta=v.theta_before, band=verdicts.RETURN_TOL,
         fundamental_speed=float(p.wm), paper_value=pv)
-    notes = [f"Run status: {v.run_status}; {v.sentence()}.",
+    notes = [f"Run status: {history}; {v.sentence()}.",
              "Motors: " + "; ".join(run.sims[f"{name}_centre"]["motor_data"]) + "."]
+    if cr.extended:
+        first = cr.attempts[0][1]
+        notes.insert(0, f"The {cr.attempts[0][0]:g} s run of Section 7 ended still settling "
+                        f"({first.sentence()}); the figure and the numbers are from a "
+                        f"{cr.t_end:g} s run with the same kick.")
     run.save_figure(
         drawn["figure"], f"{name}_centre_kick_return",
         f"Fig. {name[-1]} — the paper's phenomenon at the centre of the locking range",
         f"θ = 3φ1 − φ2 of the {name} machine with Kloss motors and motor 2 fed at the centre "
-        f"of its simulated locking range (constant V/f), 40 s with the π/2 kick at 20 s "
-        "(Section 7). (a) θ (wrapped to ±π about its locked value before the kick) with "
-        "the closed-form SPD of both conventions, the Adler-fit "
-        "θc of the simulated locking range and the paper's simulated value; shaded: the "
-        "windows of the lock verdicts. (b) the continuous θ minus its locked value before "
-        "the kick: the kick throws it by −π/2; 'returns' means locked again inside a "
+        f"of its simulated locking range (constant V/f), {cr.t_end:g} s with the π/2 kick at "
+        f"{kick.t:g} s (Section 7). (a) θ (wrapped to ±π about its locked value before the "
+        "kick) with the closed-form SPD of both conventions, the Adler-fit θc of the "
+        "simulated locking range and the paper's simulated value; shaded: the windows of the "
+        "lock verdicts. (b) the continuous θ minus its locked value before the kick: the "
+        "kick throws it by −π/2; 'returns' means locked again inside a "
         f"±{verdicts.RETURN_TOL:g} rad strip (at 0, or at a multiple of 2π after a phase "
         "slip).", notes)
     run.notes[f"centre_{name}"] = notes
@@ -1552,8 +1564,11 @@ def _stage_motor_map(run: _Run) -> None:
     c = run.cfg
     (ax_i, lab_i, unit_i), (ax_b, lab_b, unit_b) = _MAP_AXES
     axes = {ax_i: c.map_inertia, ax_b: c.map_breakdown}
+    # Section 7's scenario in both modes (40 s runs cost well under a second; the quick run
+    # has fewer points), so that the map judges the runs the centre stages judge
+    t_end, t_kick = 2.0 * KICK_TIME, KICK_TIME
     maps = [verdicts.motor_map(preset(name), axes, name=name, motors="kloss",
-                               t_end=c.t_end, t_kick=c.t_kick, dphi=KICK_DPHI,
+                               t_end=t_end, t_kick=t_kick, dphi=KICK_DPHI,
                                units=(unit_i, unit_b), executor=c.map_workers)
             for name in ("fig8", "fig9")]
     run.motor_maps = maps
@@ -1597,12 +1612,12 @@ def _stage_motor_map(run: _Run) -> None:
     drawn = figures.verdict_maps(
         panels, {code: (text, _VERDICT_COLOURS[code]) for code, text in
                  verdicts.VERDICTS.items()},
-        title=f"Lock, π/2 kick at t = {c.t_kick:g} s and return over motor data "
-              f"(Kloss motors, {c.t_end:g} s runs)")
+        title=f"Lock, π/2 kick at t = {t_kick:g} s and return over motor data "
+              f"(Kloss motors, {t_end:g} s runs)")
     run.save_figure(
         drawn["figure"], "motor_map_verdicts",
         "How much the verdict depends on the motor",
-        f"Verdict of the kicked run (π/2 on EB2 at t = {c.t_kick:g} s, {c.t_end:g} s) at the "
+        f"Verdict of the kicked run (π/2 on EB2 at t = {t_kick:g} s, {t_end:g} s) at the "
         "Table 2 supply with Kloss motors sized to the load, over both motors' rotor inertia "
         f"({unit_i}; it adds to the block's m r² = {_block_inertia_text()}; the catalogue "
         f"value for the sized motors is {_catalogue_inertia_text()}) and both motors' "
@@ -1953,9 +1968,12 @@ def _claims(run: _Run) -> list[str]:
         if c is not None:
             v = c["verdict"]
             q = run.q.get(f"theta_sim_centre_{name}")
+            extended = len(c["attempts"]) > 1
             where = (f"With Kloss motors and motor 2 at f2 = {c['f2']:.3f} Hz (centre of the "
                      f"simulated locking range {c['lock_range'][0]:.3f}–"
-                     f"{c['lock_range'][1]:.3f} Hz, 40 s, kick at 20 s)")
+                     f"{c['lock_range'][1]:.3f} Hz, {c['t_end']:g} s run, kick at 20 s"
+                     + (f"; the {c['attempts'][0][0]:g} s run was still settling"
+                        if extended else "") + ")")
             value = ""
             if v.returned and q is not None and q.value is not None:
                 value = (f"; the locked θ is {q.value:.4f} rad, " +

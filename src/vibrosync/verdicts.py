@@ -46,6 +46,8 @@ __all__ = [
     "circular_distance",
     "lock_range_centre",
     "run_at_supply",
+    "CentreRun",
+    "centre_run",
     "motor_text",
     "PairedMotorPoint",
     "MotorMap",
@@ -63,7 +65,7 @@ VERDICTS: dict[int, str] = {
     FAILED: "run did not finish (stalled or diverged)",
     NOT_LOCKED: "not locked before the kick",
     SLIPS: "locked before; phase slips after the kick",
-    SETTLING: "locked before; still settling at the end",
+    SETTLING: "still settling (bounded, not yet settled)",
     MOVED: "locked before; locked again at another θ",
     RETURNS: "locked, returns to the same θ after the kick",
 }
@@ -108,6 +110,11 @@ class KickVerdict:
         The summary's lock state ("locked", "settling", ...) where the simulator gives one.
     summary_returned : bool or None
         The summary's own "returned" verdict where it gives one.
+    t_needed : float or None
+        Run length the simulator estimates a settling window needs to decide, s (the
+        later of the two windows' estimates; None when no window is settling).
+    relaxation_time : float or None
+        The relaxation time of the settling window that sets ``t_needed``, s.
     cycles : int or None
         Whole turns of theta between the two windows, round((mean theta after - mean theta
         before) / 2 pi) on the continuous theta (None when unknown): 0 when theta came back
@@ -126,6 +133,8 @@ class KickVerdict:
     state_before: str | None = None
     state_after: str | None = None
     summary_returned: bool | None = None
+    t_needed: float | None = None
+    relaxation_time: float | None = None
     cycles: int | None = None
 
     @classmethod
@@ -133,6 +142,10 @@ class KickVerdict:
                      t_fail: float | None = None) -> KickVerdict:
         """Read the keys of ``SimulationResult.summary()`` (new keys used when present)."""
         st = str(summary.get("status", status) or status)
+        needs = [(_opt_float(summary.get(f"t_needed_{w}")),
+                  _opt_float(summary.get(f"relaxation_time_{w}"))) for w in ("before", "after")]
+        needs = [(t, tau) for t, tau in needs if t is not None]
+        t_needed, tau = max(needs) if needs else (None, None)
         return cls(
             status=st,
             t_fail=_opt_float(summary.get("t_fail", t_fail)),
@@ -145,6 +158,8 @@ class KickVerdict:
             state_before=summary.get("state_before") or None,
             state_after=summary.get("state_after") or None,
             summary_returned=_opt_bool(summary.get("returned")),
+            t_needed=t_needed,
+            relaxation_time=tau,
         )
 
     @classmethod
@@ -185,14 +200,15 @@ class KickVerdict:
         """Key of :data:`VERDICTS`."""
         if self.status != "ok":
             return FAILED
-        if not self.locked_before:
-            return NOT_LOCKED
         if self.returned:
             return RETURNS
+        if self.state_before == "settling" or (self.locked_before
+                                               and self.state_after == "settling"):
+            return SETTLING
+        if not self.locked_before:
+            return NOT_LOCKED
         if self.moved:
             return MOVED
-        if self.state_after == "settling":
-            return SETTLING
         return SLIPS
 
     @property
@@ -239,6 +255,10 @@ class KickVerdict:
                 drift = f" (θ drifts {dr:.3g} rad/s)" if dr is not None else ""
                 parts.append(f"not locked {when} the kick{drift}")
         text = "; ".join(parts)
+        if self.settling and self.t_needed is not None:
+            tau = (f"relaxation time {self.relaxation_time:.3g} s, "
+                   if self.relaxation_time is not None else "")
+            text += f" ({tau}a run of about {self.t_needed:.3g} s would decide)"
         d = self.return_distance
         if self.returned and d is not None:
             route = ("" if not self.cycles else
@@ -295,6 +315,74 @@ def run_at_supply(params: Params, f2: float, *, motors: Any = "kloss", t_end: fl
     pair = (m1, with_supply_frequency(m2, float(f2)))
     return simulation.simulate(params, motors=pair, t_end=t_end, events=tuple(events),
                                **options)
+
+
+@dataclass(frozen=True)
+class CentreRun:
+    """The kicked run with motor 2 at the centre of a locking range (:func:`centre_run`).
+
+    Attributes
+    ----------
+    f2 : float
+        Motor 2's supply used, Hz (:func:`lock_range_centre`).
+    lock_range : (float, float)
+        Smallest and largest locked supply of the range searched, Hz.
+    result : SimulationResult
+        The deciding run (the last of ``attempts``).
+    verdict : KickVerdict
+        Its verdict.
+    attempts : tuple of (t_end, KickVerdict)
+        Every run made: the requested length first, then (only while a run is still
+        settling) runs as long as the simulator says the decision needs.
+    """
+
+    f2: float
+    lock_range: tuple[float, float]
+    result: Any = field(repr=False)
+    verdict: KickVerdict
+    attempts: tuple[tuple[float, KickVerdict], ...]
+
+    @property
+    def t_end(self) -> float:
+        return self.attempts[-1][0]
+
+    @property
+    def extended(self) -> bool:
+        """The requested run was still settling and a longer one decided."""
+        return len(self.attempts) > 1
+
+
+def centre_run(params: Params, lock_range: Any, *, kick: Any, t_end: float,
+               motors: Any = "kloss", max_extension: float = 4.0, max_runs: int = 3,
+               **options: Any) -> CentreRun:
+    """Run ``params`` with motor 2 at the centre of ``lock_range`` and the ``kick``.
+
+    When the run of ``t_end`` seconds ends "settling" and the simulator estimates the run
+    length that would decide (:attr:`KickVerdict.t_needed`), a longer run (1.25 times that
+    estimate plus one analysis window, rounded up to 10 s) is made, up to ``max_runs``
+    runs in all and ``max_extension`` times ``t_end``; every verdict is kept, the last
+    run decides.
+    """
+    from vibrosync.simulation import SUMMARY_WINDOW
+
+    f2 = lock_range_centre(lock_range)
+    res = run_at_supply(params, f2, motors=motors, t_end=t_end, events=(kick,), **options)
+    v = KickVerdict.from_result(res)
+    attempts = [(float(t_end), v)]
+    for _ in range(max_runs - 1):
+        if not (v.status == "ok" and v.settling and v.t_needed is not None):
+            break
+        # the estimate is an exponential extrapolation: a quarter more, plus the window
+        t2 = 10.0 * math.ceil((1.25 * v.t_needed + SUMMARY_WINDOW) / 10.0)
+        t2 = max(t2, attempts[-1][0] + 10.0)
+        if t2 > max_extension * t_end:
+            break
+        res = run_at_supply(params, f2, motors=motors, t_end=t2, events=(kick,), **options)
+        v = KickVerdict.from_result(res)
+        attempts.append((t2, v))
+    return CentreRun(f2=f2, lock_range=(float(lock_range.locked_min),
+                                        float(lock_range.locked_max)),
+                     result=res, verdict=v, attempts=tuple(attempts))
 
 
 # ---------------------------------------------------------------------- motor data
