@@ -307,8 +307,9 @@ def test_run_at_the_centre_of_the_locking_range(run, name):
     assert sim["t_end"] == sim["attempts"][-1]["t_end"]
     if len(sim["attempts"]) > 1:
         first = sim["attempts"][0]
-        assert first["run_status"] == "settling" and first["t_needed"] is not None
-        assert sim["t_end"] >= first["t_needed"]
+        assert first["run_status"] == "settling"
+        if first["t_needed"] is not None:
+            assert sim["t_end"] >= first["t_needed"]
     s = sim["summary"]
     theta = _q(summary, f"theta_sim_centre_{name}")
     if s["locked_after"]:

@@ -1598,7 +1598,7 @@ def _stage_motor_map(run: _Run) -> None:
         if code == verdicts.SLIPS:
             return f"{tb:.2f}→slip"
         if code == verdicts.SETTLING:
-            return f"{tb:.2f}→settling"
+            return f"{tb:.2f}→settling" if np.isfinite(tb) else "settling"
         if code == verdicts.FAILED:
             return str(np.asarray(m.dataset["status"].values)[i, j])
         return "no lock"

@@ -359,9 +359,9 @@ def centre_run(params: Params, lock_range: Any, *, kick: Any, t_end: float,
 
     When the run of ``t_end`` seconds ends "settling" and the simulator estimates the run
     length that would decide (:attr:`KickVerdict.t_needed`), a longer run (1.25 times that
-    estimate plus one analysis window, rounded up to 10 s) is made, up to ``max_runs``
-    runs in all and ``max_extension`` times ``t_end``; every verdict is kept, the last
-    run decides.
+    estimate plus one analysis window, rounded up to 10 s; 1.5 times the last run when
+    there is no estimate) is made, up to ``max_runs`` runs in all and ``max_extension``
+    times ``t_end``; every verdict is kept, the last run decides.
     """
     from vibrosync.simulation import SUMMARY_WINDOW
 
@@ -370,10 +370,13 @@ def centre_run(params: Params, lock_range: Any, *, kick: Any, t_end: float,
     v = KickVerdict.from_result(res)
     attempts = [(float(t_end), v)]
     for _ in range(max_runs - 1):
-        if not (v.status == "ok" and v.settling and v.t_needed is not None):
+        if not (v.status == "ok" and v.settling):
             break
-        # the estimate is an exponential extrapolation: a quarter more, plus the window
-        t2 = 10.0 * math.ceil((1.25 * v.t_needed + SUMMARY_WINDOW) / 10.0)
+        if v.t_needed is not None:
+            # the estimate is an exponential extrapolation: a quarter more, plus the window
+            t2 = 10.0 * math.ceil((1.25 * v.t_needed + SUMMARY_WINDOW) / 10.0)
+        else:  # no estimate (the motion does not slow down within the window yet)
+            t2 = 10.0 * math.ceil(1.5 * attempts[-1][0] / 10.0)
         t2 = max(t2, attempts[-1][0] + 10.0)
         if t2 > max_extension * t_end:
             break
