@@ -1863,6 +1863,14 @@ def _rows(run: _Run) -> list[dict[str, Any]]:
             {"simulation": f"speed_ratio_sim_fig8{suffix}"}, "simulation")
         row("speed ratio EB2/EB1, Fig. 9 ('one third')" + ml, "3", "1",
             {"simulation": f"speed_ratio_sim_fig9{suffix}"}, "simulation")
+    for name in ("fig8", "fig9"):
+        c = run.centre.get(name)
+        sup = f" (f2 = {c['f2']:.3f} Hz)" if c else ""
+        row(f"simulated SPD after the kick, {name}, motor 2 at the centre of the simulated "
+            f"locking range{sup} [kloss motors]", PAPER_SIM_THETA[name][1], "rad",
+            {"simulation": f"theta_sim_centre_{name}"}, "simulation",
+            "the paper's scenario where our machine locks; compared with the paper's "
+            "simulated SPD")
     for name, dl, rel in (("fig8", "0.1346", "2.1422 %"), ("fig9", "0.068", "1.0823 %")):
         for suffix, motors in MOTOR_MODELS:
             tag = f"{name}{suffix}"
