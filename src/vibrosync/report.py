@@ -1043,6 +1043,8 @@ def _stage_sim(run: _Run, name: str, suffix: str, motors: str) -> None:
         "f_supply": [_opt_attr(m, "f_supply") for m in getattr(res, "motors", ())],
     }
     verdict = verdicts.KickVerdict.from_summary(info["summary"], status, info["t_fail"])
+    if verdict.moved and info["lock_after"] is not None:
+        info["lock_after"] = {**info["lock_after"], "locked": False, "state": "moved"}
     info["run_status"] = verdict.run_status
     info["returned"] = verdict.returned
     run.run_status[f"sim_{tag}"] = verdict.run_status
@@ -1060,6 +1062,12 @@ def _stage_sim(run: _Run, name: str, suffix: str, motors: str) -> None:
 
     theta_a, why_ta = theta_of(lk_a, after, why_a)
     theta_b, why_tb = theta_of(lk_b, before, why_b)
+    if verdict.moved and theta_a is not None:
+        # as the summary: a lock at another phase after the kick is the kick's doing, not a
+        # synchronous state the machine returned to
+        why_ta = (f"the kick moved θ from {_fmt(theta_b)} to {_fmt(theta_a)} rad and nothing "
+                  f"brought it back within the run (> {verdicts.RETURN_TOL:g} rad): no SPD")
+        theta_a = None
     src = f"simulation.simulate({name}, motors={motors!r}).lock{after} (Section 7)"
     run.add(make_quantity(
         f"theta_sim_{tag}", f"simulated SPD after the kick, {name}, {motor_label} "
@@ -1667,7 +1675,8 @@ def _sim_stage(fig: str, suffix: str, motors: str) -> Callable[[_Run], None]:
 def _lock_dict(lk: Any) -> dict[str, Any] | None:
     if lk is None:
         return None
-    return {k: _jsonable(getattr(lk, k)) for k in ("locked", "theta", "drift", "swing",
+    return {k: _jsonable(getattr(lk, k)) for k in ("locked", "state", "theta", "drift", "swing",
+                                                    "relaxation_time", "t_needed",
                                                     "criterion") if hasattr(lk, k)}
 
 
@@ -1676,6 +1685,9 @@ def _lock_text(lk: Any, why: str = "") -> str:
         return f"not analysed ({why})"
     if getattr(lk, "locked", False):
         return f"locked, θ = {_fmt(getattr(lk, 'theta', None))} rad"
+    if getattr(lk, "state", "") == "settling":
+        return (f"still settling (θ moves {_fmt(getattr(lk, 'drift', None), 3)} rad/s, "
+                f"relaxation time {_fmt(getattr(lk, 'relaxation_time', None), 3)} s)")
     return (f"NOT locked (θ drifts {_fmt(getattr(lk, 'drift', None), 3)} rad/s, swing "
             f"{_fmt(getattr(lk, 'swing', None), 3)} rad)")
 
@@ -2105,6 +2117,12 @@ def _lock_phrase(lk: Mapping[str, Any] | None) -> str:
         return "not reached (the run ended earlier)"
     if lk.get("locked"):
         return f"locked at θ = {_fmt(lk.get('theta'))} rad"
+    if lk.get("state") == "moved":
+        return (f"locked at another θ = {_fmt(lk.get('theta'))} rad (the kick moved it and "
+                "nothing brought it back): no SPD is reported for this window")
+    if lk.get("state") == "settling":
+        return (f"still settling (θ moves {_fmt(lk.get('drift'), 3)} rad/s): no SPD is "
+                "reported for this window")
     return (f"NOT locked (θ drifts {_fmt(lk.get('drift'), 3)} rad/s): no SPD is reported "
             "for this window")
 
