@@ -66,6 +66,14 @@ def test_run_status_says_what_the_machine_did():
     settling = KickVerdict.from_summary(_summary(True, False, 1.0, None, state_after="settling"))
     assert settling.run_status == "settling" and settling.code == SETTLING
     assert "still settling after the kick" in settling.sentence()
+    # the simulator's estimates: a longer run decides after the kick, a later kick before it
+    slow = KickVerdict.from_summary(_summary(True, False, 1.0, None, state_after="settling",
+                                             t_needed_after=43.0, relaxation_time_after=4.6))
+    assert slow.t_needed == 43.0 and "a run of about 43 s would decide" in slow.sentence()
+    early = KickVerdict.from_summary(_summary(False, True, None, 1.0, state_before="settling",
+                                              t_needed_before=20.5))
+    assert early.code == SETTLING and early.t_needed is None
+    assert "a later kick would decide" in early.sentence()
     vetoed = KickVerdict.from_summary(_summary(True, True, 1.0, 1.0, returned=False))
     assert not vetoed.returned
     assert set(VERDICTS) == {FAILED, NOT_LOCKED, SLIPS, SETTLING, MOVED, RETURNS}

@@ -111,10 +111,14 @@ class KickVerdict:
     summary_returned : bool or None
         The summary's own "returned" verdict where it gives one.
     t_needed : float or None
-        Run length the simulator estimates a settling window needs to decide, s (the
-        later of the two windows' estimates; None when no window is settling).
+        Run length the simulator estimates the settling window after the kick needs to
+        decide, s (None when that window is not settling or there is no estimate).
     relaxation_time : float or None
-        The relaxation time of the settling window that sets ``t_needed``, s.
+        Its relaxation time, s.
+    kick_needed : float or None
+        For a window before the kick that is still settling: the time by which it would
+        have settled (the simulator's estimate), s -- the kick would have to come that
+        late.
     cycles : int or None
         Whole turns of theta between the two windows, round((mean theta after - mean theta
         before) / 2 pi) on the continuous theta (None when unknown): 0 when theta came back
@@ -135,6 +139,7 @@ class KickVerdict:
     summary_returned: bool | None = None
     t_needed: float | None = None
     relaxation_time: float | None = None
+    kick_needed: float | None = None
     cycles: int | None = None
 
     @classmethod
@@ -142,10 +147,6 @@ class KickVerdict:
                      t_fail: float | None = None) -> KickVerdict:
         """Read the keys of ``SimulationResult.summary()`` (new keys used when present)."""
         st = str(summary.get("status", status) or status)
-        needs = [(_opt_float(summary.get(f"t_needed_{w}")),
-                  _opt_float(summary.get(f"relaxation_time_{w}"))) for w in ("before", "after")]
-        needs = [(t, tau) for t, tau in needs if t is not None]
-        t_needed, tau = max(needs) if needs else (None, None)
         return cls(
             status=st,
             t_fail=_opt_float(summary.get("t_fail", t_fail)),
@@ -158,8 +159,9 @@ class KickVerdict:
             state_before=summary.get("state_before") or None,
             state_after=summary.get("state_after") or None,
             summary_returned=_opt_bool(summary.get("returned")),
-            t_needed=t_needed,
-            relaxation_time=tau,
+            t_needed=_opt_float(summary.get("t_needed_after")),
+            relaxation_time=_opt_float(summary.get("relaxation_time_after")),
+            kick_needed=_opt_float(summary.get("t_needed_before")),
         )
 
     @classmethod
@@ -255,7 +257,10 @@ class KickVerdict:
                 drift = f" (θ drifts {dr:.3g} rad/s)" if dr is not None else ""
                 parts.append(f"not locked {when} the kick{drift}")
         text = "; ".join(parts)
-        if self.settling and self.t_needed is not None:
+        if self.state_before == "settling" and self.kick_needed is not None:
+            text += (f" (before the kick θ would have settled by about t = "
+                     f"{self.kick_needed:.3g} s: a later kick would decide)")
+        if self.state_after == "settling" and self.t_needed is not None:
             tau = (f"relaxation time {self.relaxation_time:.3g} s, "
                    if self.relaxation_time is not None else "")
             text += f" ({tau}a run of about {self.t_needed:.3g} s would decide)"
@@ -357,7 +362,8 @@ def centre_run(params: Params, lock_range: Any, *, kick: Any, t_end: float,
                **options: Any) -> CentreRun:
     """Run ``params`` with motor 2 at the centre of ``lock_range`` and the ``kick``.
 
-    When the run of ``t_end`` seconds ends "settling" and the simulator estimates the run
+    When the run of ``t_end`` seconds was locked before the kick and is still "settling"
+    after it, and the simulator estimates the run
     length that would decide (:attr:`KickVerdict.t_needed`), a longer run (1.25 times that
     estimate plus one analysis window, rounded up to 10 s; 1.5 times the last run when
     there is no estimate) is made, up to ``max_runs`` runs in all and ``max_extension``
@@ -370,7 +376,8 @@ def centre_run(params: Params, lock_range: Any, *, kick: Any, t_end: float,
     v = KickVerdict.from_result(res)
     attempts = [(float(t_end), v)]
     for _ in range(max_runs - 1):
-        if not (v.status == "ok" and v.settling):
+        # only a settling phase after the kick is decided by running longer
+        if not (v.status == "ok" and v.locked_before and v.state_after == "settling"):
             break
         if v.t_needed is not None:
             # the estimate is an exponential extrapolation: a quarter more, plus the window
