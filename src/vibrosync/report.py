@@ -1040,6 +1040,7 @@ def _stage_sim(run: _Run, name: str, suffix: str, motors: str) -> None:
         "summary": dict(res.summary()) if hasattr(res, "summary") else {},
         "stats": _jsonable(getattr(res, "stats", None)),
         "motor_data": [verdicts.motor_text(m) for m in getattr(res, "motors", ())],
+        "motor_pair": verdicts.motor_pair_text(getattr(res, "motors", ())),
         "f_supply": [_opt_attr(m, "f_supply") for m in getattr(res, "motors", ())],
     }
     verdict = verdicts.KickVerdict.from_summary(info["summary"], status, info["t_fail"])
@@ -1472,6 +1473,7 @@ def _stage_centre(run: _Run, name: str) -> None:
              + (f", {cr.t_end:g} s run" if cr.extended else ""))
     history = "; ".join(f"{t:g} s run: {a.run_status}" for t, a in cr.attempts)
     run.centre[name] = {"f2": f2, "f2_table2": f2_table2, "verdict": v, "label": label,
+                        "motors": verdicts.motor_pair_text(res.motors),
                         "lock_range": cr.lock_range, "t_end": cr.t_end, "history": history,
                         "attempts": cr.attempts}
     run.run_status[f"centre_{name}"] = (history if cr.extended else v.run_status)
@@ -2000,7 +2002,7 @@ def _claims(run: _Run) -> list[str]:
                          ("within" if q.status == "reproduced" else "not within") +
                          f" {SIM_THETA_TOL:g} rad of the paper's {pv} rad")
             parts.append(f"{where}: {'HOLDS' if v.returned else 'does NOT hold'} — "
-                         f"{v.sentence()}{value}.")
+                         f"{v.sentence()}{value}. Motor data: {c['motors']}.")
         else:
             parts.append("No run at the centre of the locking range ("
                          + run.unavailable.get(f"centre_{name}", "not run") + ").")
@@ -2014,7 +2016,8 @@ def _claims(run: _Run) -> list[str]:
             sup = f" ({f2:g} Hz)" if f2 is not None else ""
             parts.append(f"At the Table 2 supply{sup} with {_MOTOR_NAMES[motors]} "
                          f"({sim['t_end']:g} s, kick at {sim['t_kick']:g} s): "
-                         f"{'holds' if v.returned else 'does not hold'} — {v.sentence()}.")
+                         f"{'holds' if v.returned else 'does not hold'} — {v.sentence()}"
+                         + (f" [{sim['motor_pair']}]" if sim.get("motor_pair") else "") + ".")
         out.append(" ".join(parts))
     if run.motor_maps:
         out.append("Motor data at the Table 2 supply (map below): " + " ".join(

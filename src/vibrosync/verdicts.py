@@ -49,6 +49,7 @@ __all__ = [
     "CentreRun",
     "centre_run",
     "motor_text",
+    "motor_pair_text",
     "PairedMotorPoint",
     "MotorMap",
     "motor_map",
@@ -429,6 +430,24 @@ def motor_text(motor: Any) -> str:
         # a d-q motor: its breakdown torque from the equivalent circuit
         items.insert(0, f"breakdown torque {float(motor.breakdown()[1]):.3g} N·m")
     return f"{type(motor).__name__}: " + ", ".join(items)
+
+
+def motor_pair_text(pair: Sequence[Any],
+                    fields: Sequence[str] = ("rated_torque", "breakdown_ratio", "inertia",
+                                             "f_supply")) -> str:
+    """``"KlossMotor pair: rated torque 6.42 / 7.47 N·m, breakdown ratio 2.5 / 2.5, ..."``:
+    the two motors' values side by side (motor 1 / motor 2), rounded, with units."""
+    items = []
+    for attr, label, unit, fmt in _MOTOR_FIELDS:
+        if attr not in fields:
+            continue
+        vals = [getattr(m, attr, None) for m in pair]
+        if any(v is None or isinstance(v, bool) for v in vals):
+            continue
+        text = " / ".join(f"{float(v):{fmt}}" for v in vals)
+        items.append(f"{label} {text}" + (f" {unit}" if unit else ""))
+    kinds = sorted({type(m).__name__ for m in pair})
+    return f"{' + '.join(kinds)} (motor 1 / motor 2): " + ", ".join(items)
 
 
 # ---------------------------------------------------------------------- motor map
