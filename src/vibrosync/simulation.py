@@ -11,7 +11,8 @@ stable phase difference theta = n phi1 - phi2, amplitudes).
 Backends
 --------
 ``"compiled"`` (default): DOP853 written in Numba with the right-hand side inlined, a PI
-step-size controller and 7th-order dense output for the samples (:mod:`vibrosync._dop853`);
+step-size controller and 7th-order dense output for the samples
+(:mod:`vibrosync.integrate.dop853`);
 compiled once and cached on disk.  ``"scipy"``: ``scipy.integrate.solve_ivp(method=
 "DOP853")`` with the SymPy-derived equations evaluated by NumPy and ``np.linalg.solve``
 (slow; an independent cross-check of the hand-written right-hand side and the integrator).
@@ -69,6 +70,7 @@ import xarray as xr
 from vibrosync import motors as _motors
 from vibrosync.dynamics import (
     COORDINATES,
+    IDX_DPHI,
     KIND_FREE,
     N_MECH,
     STATE_NAMES,
@@ -77,6 +79,7 @@ from vibrosync.dynamics import (
     numpy_model,
     pack_params,
 )
+from vibrosync.integrate.status import Status
 from vibrosync.params import ParameterError, Params
 
 __all__ = [
@@ -153,7 +156,6 @@ HUNTING_SWING = 0.5
 #: Step budget of one run of the compiled backend.
 MAX_STEPS = 50_000_000
 
-_STATUS = {0: "ok", 1: "nonfinite", 2: "diverged", 3: "diverged", 4: "stalled", 5: "diverged"}
 
 
 class SimulationError(RuntimeError):
@@ -557,11 +559,12 @@ class LockResult:
     the period-averaged theta when locked, else None; ``theta_mean`` is that mean in every
     state.  For a settling phase, the drifts of the two halves of the window give the
     relaxation time of an exponential approach, tau = dt / ln(d1/d2) (when the motion
-    slows down), and ``t_needed`` = t1 + tau ln(|d2| / drift_tol), the run length after
-    which the drift would fall below drift_tol; both None when the motion does not slow
-    down within the window, or when its second half already drifts less than drift_tol
-    (a turning point cannot be told from the end of an approach).  A drift slower than
-    drift_tol cannot be told from a lock in a finite window.
+    slows down), and ``t_needed`` = t2 + tau ln(|d2| / drift_tol) (t2 the centre of the
+    second half), the run length after which the drift would fall below drift_tol; both
+    None when the motion does not slow down within the window, or when its second half
+    already drifts less than drift_tol (a turning point cannot be told from the end of an
+    approach).  A drift slower than drift_tol cannot be told from a lock in a finite
+    window.
     """
 
     locked: bool
@@ -595,6 +598,21 @@ def _period_mean(
     mean = (c[k:] - c[:-k]) / k  # mean of theta[j : j + k]
     tc = np.cumsum(np.concatenate(([0.0], t)))
     return (tc[k:] - tc[:-k]) / k, mean
+
+
+def _relaxation(d1: float, d2: float, dt: float, t2: float,
+                drift_tol: float) -> tuple[float | None, float | None]:
+    """(tau, t_needed) of an exponential approach whose drift falls from d1 to d2 over dt.
+
+    d1, d2 are the drifts of two fits centred dt apart, the second at t2.  tau = dt /
+    ln(d1/d2); t_needed = t2 + tau ln(|d2| / drift_tol), the time the drift reaches
+    drift_tol, when the phase keeps its direction, slows down and still drifts faster
+    than drift_tol; else (None, None).
+    """
+    if d1 * d2 > 0 and drift_tol <= abs(d2) < abs(d1):
+        tau = dt / math.log(d1 / d2)
+        return tau, t2 + tau * math.log(abs(d2) / drift_tol)
+    return None, None
 
 
 def _linear_fit(t: np.ndarray, th: np.ndarray) -> tuple[float, float]:
@@ -712,10 +730,8 @@ class SimulationResult:
             half = t.size // 2
             d1, _ = _linear_fit(t[:half], th[:half])
             d2, _ = _linear_fit(t[half:], th[half:])
-            if d1 * d2 > 0 and drift_tol <= abs(d2) < abs(d1):
-                dt = float(np.mean(t[half:]) - np.mean(t[:half]))
-                tau = dt / math.log(d1 / d2)
-                t_needed = float(t1) + tau * math.log(abs(d2) / drift_tol)
+            t2 = float(np.mean(t[half:]))
+            tau, t_needed = _relaxation(d1, d2, t2 - float(np.mean(t[:half])), t2, drift_tol)
         crit = (
             f"linear fit of the period-averaged theta over [{t0:g}, {t1:g}] s: locked if "
             f"|drift| < {drift_tol:g} rad/s and max |theta - fit| < {swing_tol:g} rad; "
@@ -779,15 +795,18 @@ class SimulationResult:
 
         Keys, each for the windows "before" and "after" (:meth:`windows`):
         ``speeds_*`` (mean [EB1, EB2], rad/s); ``locked_*``; ``state_*`` ("locked",
-        "settling", "drifting" of :class:`LockResult`, or "moved": locked before the kick
-        and again after it, but more than :data:`RETURN_TOL` away from the phase before
+        "settling", "drifting" of :class:`LockResult`, or "moved": bounded before the kick
+        and locked after it, but more than :data:`RETURN_TOL` away from the phase before
         it, so the kick moved the phase and nothing brought it back within the run);
         ``theta_*`` (rad in [0, 2 pi), None unless locked); ``drift_*`` (rad/s);
         ``relaxation_time_*`` and ``t_needed_*`` (s, of a settling phase, else None: the
         estimated time constant and the run length needed to decide); ``speed_min_*``,
         ``speed_swing_*`` (rad/s) and ``hunting_*`` (:meth:`speed_indicators`); then
-        ``returned`` (a kick was applied, both windows locked and the phase came back
-        within RETURN_TOL; None when not applicable), ``wall_s``, ``n_rhs``, ``n_steps``.
+        ``returned`` (a kick was applied to a bounded phase, locked or settling before it,
+        and the phase is locked after it within RETURN_TOL of its mean before it; None
+        when the phase was drifting before the kick or there was none), ``wall_s``,
+        ``n_rhs``, ``n_steps``.  For a settling window the relaxation time comes from the
+        drifts of it and of the window of the same length before it (same segment).
         ``locked_after`` is False when the state is "moved".  A window the run did not
         reach (failed run) gives None values.
         """
@@ -804,6 +823,16 @@ class SimulationResult:
                     out[f"{k}_{label}"] = None
                 continue
             locks[label] = lk
+            if lk.state == "settling":
+                # the drift of the window before this one (same length, same segment)
+                # measures the relaxation better than the halves of one window
+                start = ([0.0] + [k.t for k in self.events if k.t <= t0])[-1]
+                if t0 - (t1 - t0) >= start - 1e-9:
+                    prev = self.lock(t0 - (t1 - t0), t0)
+                    tau, need = _relaxation(prev.drift, lk.drift, t1 - t0, 0.5 * (t0 + t1),
+                                            LOCK_DRIFT_TOL)
+                    if tau is not None:
+                        lk = dataclasses.replace(lk, relaxation_time=tau, t_needed=need)
             out[f"speeds_{label}"] = [float(sp[0]), float(sp[1])]
             out[f"locked_{label}"] = bool(lk.locked)
             out[f"state_{label}"] = lk.state
@@ -816,10 +845,12 @@ class SimulationResult:
             out[f"hunting_{label}"] = ind["hunting"]
         before, after = locks["before"], locks["after"]
         returned = None
-        if self.events and before is not None and after is not None and before.locked:
+        if (self.events and before is not None and after is not None
+                and before.state in ("locked", "settling")):
+            # the phase before the kick was bounded: a lock after it must be back there
             returned = False
             if after.locked:
-                gap = abs(_wrap_pi(float(after.theta) - float(before.theta)))
+                gap = abs(_wrap_pi(float(after.theta) - float(before.theta_mean)))
                 returned = bool(gap <= RETURN_TOL)
                 if not returned:
                     out["state_after"] = "moved"
@@ -1092,7 +1123,8 @@ def simulate(
 
 def _limits(pair: tuple[Any, Any]) -> np.ndarray:
     """[max displacement, max swing, stall window 1 (s), threshold 1 (rad/s), window 2,
-    threshold 2]: the health limits of :mod:`vibrosync._dop853` (window 0: no check)."""
+    threshold 2]: the health limits of :mod:`vibrosync.integrate.dop853` (window 0: no
+    check)."""
     lim = np.zeros(6)
     lim[0] = MAX_DISPLACEMENT
     lim[1] = MAX_SWING
@@ -1128,19 +1160,11 @@ def _stall_scan(t: np.ndarray, phi: np.ndarray, window: float, threshold: float,
         t0, p0 = float(t[k]), float(phi[k])
 
 
-_FAIL_TEXT = {
-    1: "non-finite state or derivative (component {j})",
-    2: "body coordinate {name} beyond the limit (|x|, |y| > {lim0} m or |psi| > {lim1} rad)",
-    3: "step size collapsed below round-off (the solution blows up or the system is stiff)",
-    4: "motor {rotor} stalled: mean rotor speed over {periods:g} synchronous periods below "
-       "{pct} % of synchronous",
-    5: "step budget of {max_steps} steps exhausted",
-}
 
 
 def _fail_message(code: int, j: int, n: int) -> str:
     names = STATE_NAMES + tuple(f"motor_state{k}" for k in range(n - N_MECH))
-    return _FAIL_TEXT[code].format(
+    return Status(code).template.format(
         j=names[j] if 0 <= j < len(names) else j, name=names[j] if 0 <= j < len(names) else j,
         lim0=MAX_DISPLACEMENT, lim1=MAX_SWING, rotor=j - 13, pct=int(STALL_BELOW * 100),
         max_steps=MAX_STEPS, periods=STALL_PERIODS,
@@ -1149,7 +1173,9 @@ def _fail_message(code: int, j: int, n: int) -> str:
 
 def _run_compiled(params, P, pair, n_states, y0, t_end, kicks, t_out, out, rtol, atol,
                   max_step, exact_rotation, mount, progress):
-    from vibrosync import _dop853
+    from vibrosync.integrate import dop853 as _dop853
+
+    _dop853.refresh_cache()
 
     kinds = np.array([int(pair[0].kind), int(pair[1].kind), n_states[0], n_states[1]],
                      dtype=np.int64)
@@ -1198,14 +1224,14 @@ def _run_compiled(params, P, pair, n_states, y0, t_end, kicks, t_out, out, rtol,
         return "ok", None, k_out, st, ""
     j = int(stats[4])
     msg = _fail_message(status, j, y.size)
-    if status == 4:
+    if status == Status.STALLED:
         i = j - 14
         t_began = float(window[2 * i])
         mean = (y[6 + i] - window[2 * i + 1]) / (t - t_began)
         msg += (f": {mean:.4g} rad/s from t = {t_began:.6g} s to {t:.6g} s "
                 f"(threshold {lim[3 + 2 * i]:.4g} rad/s)")
         return "stalled", t_began, k_out, st, msg
-    return _STATUS[status], float(t), k_out, st, msg + f" at t = {t:.6g} s"
+    return Status(status).label, float(t), k_out, st, msg + f" at t = {t:.6g} s"
 
 
 def _run_scipy(params, P, pair, n_states, y0, t_end, kicks, t_out, out, rtol, atol,
@@ -1311,14 +1337,14 @@ def _run_scipy(params, P, pair, n_states, y0, t_end, kicks, t_out, out, rtol, at
             mean = (out[k, 6 + i] - np.interp(t_began, t_out[:k_out], out[:k_out, 6 + i])) / (
                 t_det - t_began)
             status, t_fail = "stalled", t_began
-            msg = _fail_message(4, 14 + i, n) + (
+            msg = _fail_message(Status.STALLED, IDX_DPHI + i, n) + (
                 f": {mean:.4g} rad/s from t = {t_began:.6g} s to {t_det:.6g} s "
                 f"(threshold {lim[3 + 2 * i]:.4g} rad/s)")
             k_out = k + 1
         elif bad.any():
             k = k_bad
             status, t_fail = "diverged", float(t_out[k])
-            msg = _fail_message(2, 0, n) + f" at t = {t_fail:.6g} s"
+            msg = _fail_message(Status.DIVERGED, 0, n) + f" at t = {t_fail:.6g} s"
             k_out = k
     stats = SolverStats(n_steps, n_rej, n_rhs, int(k_out), wall, "scipy", len(bounds))
     return status, t_fail, k_out, stats, msg
