@@ -41,6 +41,7 @@ LAYERS: dict[str, int] = {
     # 6: sweeps
     "vibrosync.quantities": 6,
     "vibrosync.sweep": 6,
+    "vibrosync.verdicts": 6,  # verdicts of kicked runs, maps of them over motor data (sweeps)
     # 7: plotting (Matplotlib only, fed arrays or Datasets)
     "vibrosync.figures": 7,
     # 8: the reproduction of the paper
