@@ -312,10 +312,10 @@ def lock_range_centre(lock_range: Any) -> float:
 def run_at_supply(params: Params, f2: float, *, motors: Any = "kloss", t_end: float = 40.0,
                   events: Sequence[Any] = (), **options: Any) -> Any:
     """Simulate with motor 2's supply at ``f2`` Hz (constant V/f,
-    :func:`vibrosync.motors.with_supply_frequency`); other arguments as
+    :func:`vibrosync.machine.motors.with_supply_frequency`); other arguments as
     :func:`vibrosync.simulation.simulate`."""
     from vibrosync import simulation
-    from vibrosync.motors import with_supply_frequency
+    from vibrosync.machine.motors import with_supply_frequency
 
     m1, m2 = simulation.resolve_motors(params, motors)
     pair = (m1, with_supply_frequency(m2, float(f2)))
