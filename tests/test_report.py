@@ -403,3 +403,12 @@ def test_motor_map(run):
         n3 = maps[name]["counts"][VERDICTS[RETURNS]]
         assert f"lock and return to the same θ after the kick {n3}" in section
     assert (result.out_dir / "figures" / "motor_map_verdicts.png").exists()
+
+
+def test_lock_phrases_follow_the_lock_states():
+    # a lock the kick moved, or a window still settling, is never reported as an SPD
+    moved = report._lock_phrase({"locked": False, "state": "moved", "theta": 1.0})
+    assert "another θ" in moved and "no SPD" in moved
+    settling = report._lock_phrase({"locked": False, "state": "settling", "drift": 0.002})
+    assert settling.startswith("still settling") and "no SPD" in settling
+    assert report._lock_phrase({"locked": True, "theta": 0.5}).startswith("locked at θ = 0.5")
