@@ -289,7 +289,7 @@ def test_beyond_the_paper_section(run):
 def test_run_at_the_centre_of_the_locking_range(run, name):
     # Issue 9, item 4: the machine with motor 2 at the centre of the simulated locking
     # range found by the beyond stage (not searched again), with the pi/2 kick at 20 s.
-    from vibrosync.locking import LockRange
+    from vibrosync.analysis.locking import LockRange
     from vibrosync.verdicts import RETURN_TOL, circular_distance, lock_range_centre
 
     result, summary, _ = run

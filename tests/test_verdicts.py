@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from vibrosync import preset, simulation
-from vibrosync.locking import LockRange
+from vibrosync.analysis.locking import LockRange
 from vibrosync.quantities import SimulationPoint
 from vibrosync.verdicts import (
     FAILED,

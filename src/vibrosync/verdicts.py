@@ -9,7 +9,7 @@ module turns such runs into verdicts that mean what they say:
   before the kick (within :data:`RETURN_TOL`), plus a one-word run status
   (:attr:`KickVerdict.run_status`) kept apart from whether the code ran.
 * :func:`lock_range_centre` and :func:`run_at_supply` -- the run with motor 2's supply at
-  the centre of a simulated locking range (:func:`vibrosync.locking.simulated_lock_range`),
+  the centre of a simulated locking range (:func:`vibrosync.analysis.locking.simulated_lock_range`),
   where the 3:1 lock has the most margin on both sides.
 * :class:`PairedMotorPoint` and :func:`motor_map` -- the verdict over a grid of motor data
   through :func:`vibrosync.sweep.sweep`, with axes that change *both* motors (or both
@@ -296,7 +296,7 @@ def cycles_between_windows(result: Any) -> int | None:
 
 
 def lock_range_centre(lock_range: Any) -> float:
-    """Centre of a :class:`~vibrosync.locking.LockRange`, in the unit of its parameter.
+    """Centre of a :class:`~vibrosync.analysis.locking.LockRange`, in the unit of its parameter.
 
     Each edge is taken half-way between the last locked and the first unlocked value of
     its bisection (the locked value itself where the search hit a bound), as the Adler fit
