@@ -874,7 +874,7 @@ def kick_return_figure(
     ax.set_xlabel("time t (s)")
     ax.set_ylabel("θ(t) − θ locked before the kick (rad)")
     ax.set_title("(b) continuous θ relative to its locked value before the kick")
-    ax.legend(loc="lower left", fontsize=7, framealpha=0.9)
+    ax.legend(loc="best", fontsize=7, framealpha=0.9)
     fig.suptitle(title)
     return out
 
