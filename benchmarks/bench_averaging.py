@@ -19,8 +19,8 @@ import time
 import numpy as np
 
 from vibrosync.analysis import averaging as av
-from vibrosync.params import preset
 from vibrosync.simulation import default_motors
+from vibrosync.theory.params import preset
 
 
 def _median(fn, repeat: int) -> float:

@@ -12,9 +12,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vibrosync.params import Params, preset
-from vibrosync.response import amplitudes, trajectory_size_ratio
-from vibrosync.synchronization import sync_coefficients
+from vibrosync.theory.params import Params, preset
+from vibrosync.theory.response import amplitudes, trajectory_size_ratio
+from vibrosync.theory.synchronization import sync_coefficients
 
 
 @pytest.fixture(scope="module")

@@ -28,7 +28,7 @@ _CHILD = r"""
 import time
 t0 = time.perf_counter()
 from vibrosync import simulation as S
-from vibrosync.params import preset
+from vibrosync.theory.params import preset
 t1 = time.perf_counter()
 r = S.simulate(preset("fig8"), t_end=0.01)
 t2 = time.perf_counter()
@@ -75,7 +75,7 @@ def main() -> None:
     from vibrosync import simulation as S
     from vibrosync.integrate import dop853 as _dop853
     from vibrosync.machine import dynamics as dyn
-    from vibrosync.params import preset
+    from vibrosync.theory.params import preset
 
     p = preset("fig8")
     motors = S.default_motors(p)

@@ -26,9 +26,9 @@ from pathlib import Path
 
 import numpy as np
 
-from vibrosync.params import Params, preset
 from vibrosync.quantities import ClosedFormPoint, SimulationPoint
 from vibrosync.sweep import Grid, shutdown_pools, sweep
+from vibrosync.theory.params import Params, preset
 
 T_END = 10.0
 

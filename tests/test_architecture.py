@@ -24,6 +24,8 @@ LAYERS: dict[str, int] = {
     "vibrosync._io": 0,
     "vibrosync._compat": 0,
     # 1: closed-form theory (NumPy only)
+    "vibrosync.theory": 1,
+    # deprecated paths of vibrosync.theory.*
     "vibrosync.params": 1,
     "vibrosync.conventions": 1,
     "vibrosync.modal": 1,
@@ -120,7 +122,12 @@ def test_the_walk_sees_a_lazy_import(tmp_path):
 @pytest.mark.parametrize("old, new", [("motors", "machine.motors"),
                                       ("dynamics", "machine.dynamics"),
                                       ("averaging", "analysis.averaging"),
-                                      ("locking", "analysis.locking")])
+                                      ("locking", "analysis.locking"),
+                                      ("params", "theory.params"),
+                                      ("conventions", "theory.conventions"),
+                                      ("modal", "theory.modal"),
+                                      ("response", "theory.response"),
+                                      ("synchronization", "theory.synchronization")])
 def test_moved_modules_keep_their_old_path_for_one_release(old, new):
     import importlib
     import sys

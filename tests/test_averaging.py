@@ -25,8 +25,8 @@ import pytest
 
 from vibrosync.analysis import averaging as av
 from vibrosync.machine.motors import IdealDrive, KlossMotor
-from vibrosync.params import preset
-from vibrosync.synchronization import sync_coefficients
+from vibrosync.theory.params import preset
+from vibrosync.theory.synchronization import sync_coefficients
 
 TWO_PI = 2.0 * math.pi
 

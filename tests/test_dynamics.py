@@ -15,7 +15,7 @@ import sympy as sp
 
 from vibrosync.machine import dynamics as dyn
 from vibrosync.machine.motors import KlossMotor, table2_motors
-from vibrosync.params import ParameterError, preset
+from vibrosync.theory.params import ParameterError, preset
 
 OPTIONS = list(itertools.product((True, False), ("paper", "eq1")))
 

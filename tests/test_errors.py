@@ -71,9 +71,10 @@ def test_every_package_warning_is_a_vibrosync_warning() -> None:
 
 
 def test_old_import_paths_are_the_same_classes_with_their_old_bases() -> None:
-    from vibrosync import cli, params, simulation, sweep
+    from vibrosync import cli, simulation, sweep
     from vibrosync.analysis import averaging
     from vibrosync.machine import motors
+    from vibrosync.theory import params
 
     assert params.ParameterError is errors.ParameterError
     assert motors.MotorParameterError is errors.MotorParameterError
@@ -370,7 +371,7 @@ def test_debug_shows_the_traceback_of_handled_errors() -> None:
 
 def test_a_bug_keeps_its_traceback(monkeypatch) -> None:
     # an unexpected exception inside a command is not turned into a one-line "error"
-    import vibrosync.modal as modal
+    import vibrosync.theory.modal as modal
 
     def broken(*args, **kwargs):
         raise ZeroDivisionError("a real bug")

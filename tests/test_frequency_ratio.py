@@ -15,9 +15,6 @@ import pytest
 from vibrosync.analysis.averaging import mechanical_coupling
 from vibrosync.machine import motors as vm
 from vibrosync.machine.dynamics import check_mechanics
-from vibrosync.modal import chain
-from vibrosync.params import ParameterError, preset, preset_names
-from vibrosync.response import frf
 from vibrosync.simulation import (
     default_motors,
     linear_steady_state,
@@ -25,7 +22,10 @@ from vibrosync.simulation import (
     operating_speeds,
     simulate,
 )
-from vibrosync.synchronization import sync_coefficients, vibrational_torques, wrap_angle
+from vibrosync.theory.modal import chain
+from vibrosync.theory.params import ParameterError, preset, preset_names
+from vibrosync.theory.response import frf
+from vibrosync.theory.synchronization import sync_coefficients, vibrational_torques, wrap_angle
 
 #: A carrier with no springs, no dampers and no gravity: the free rigid body of the
 #: classical far-above-resonance theory (the VB is disconnected, k1 = f1 = 0).

@@ -1,12 +1,12 @@
-"""Tests of vibrosync.modal: natural frequencies and modes (Hou et al. 2025, Section 4.1)."""
+"""Tests of vibrosync.theory.modal: natural frequencies and modes (Hou et al. 2025, Section 4.1)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from vibrosync.modal import chain, modes, natural_frequencies
-from vibrosync.params import ParameterError, preset
+from vibrosync.theory.modal import chain, modes, natural_frequencies
+from vibrosync.theory.params import ParameterError, preset
 
 
 def test_natural_frequencies_y_paper_values() -> None:

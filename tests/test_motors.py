@@ -16,7 +16,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from vibrosync.machine import motors as M
-from vibrosync.params import ParameterError
+from vibrosync.theory.params import ParameterError
 
 TABLE2 = [(15.8323, 2, 470.0), (47.5006, 2, 1410.0)]  # Table 2: f (Hz), p, n_r (r/min)
 
@@ -52,7 +52,7 @@ def test_table2_synchronous_speeds(kloss_pair, dq_pair):
 
 
 def test_table2_defaults_and_params():
-    from vibrosync.params import Params
+    from vibrosync.theory.params import Params
 
     m1, m2 = M.table2_motors()
     # Default rated torque = friction 0.05 N*m*s/rad times the Table 2 rated speed.

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from vibrosync.params import (
+from vibrosync.theory.params import (
     ParameterError,
     Params,
     field_doc,

@@ -14,9 +14,9 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from vibrosync.modal import modes, natural_frequencies
-from vibrosync.params import ParameterError, Params, preset
-from vibrosync.response import (
+from vibrosync.theory.modal import modes, natural_frequencies
+from vibrosync.theory.params import ParameterError, Params, preset
+from vibrosync.theory.response import (
     amplification,
     amplitudes,
     frf,
@@ -24,7 +24,7 @@ from vibrosync.response import (
     steady_state,
     trajectory_size_ratio,
 )
-from vibrosync.synchronization import sync_coefficients, synchronous_phase
+from vibrosync.theory.synchronization import sync_coefficients, synchronous_phase
 
 SETTINGS = settings(max_examples=60, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow])

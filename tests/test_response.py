@@ -1,4 +1,5 @@
-"""Tests of vibrosync.response: Eq. 10 factors, FRF, amplitudes, zeta, poles, trajectories, TSR.
+"""Tests of vibrosync.theory.response: Eq. 10 factors, FRF, amplitudes, zeta, poles,
+trajectories, TSR.
 
 Reference: Hou et al., Machines 2025, 13, 534 (Sections 3, 4, 6).
 """
@@ -12,9 +13,9 @@ import pytest
 import xarray as xr
 
 from vibrosync.errors import ResonanceWarning
-from vibrosync.modal import natural_frequencies
-from vibrosync.params import ParameterError, preset
-from vibrosync.response import (
+from vibrosync.theory.modal import natural_frequencies
+from vibrosync.theory.params import ParameterError, preset
+from vibrosync.theory.response import (
     _peak_general,
     _tsr_path,
     amplification,
@@ -438,7 +439,7 @@ def test_pole_gives_finite_damped_amplitude_scaling_like_one_over_c(k: int) -> N
 
 
 def test_resonance_warning_distance_is_documented_and_relative() -> None:
-    from vibrosync.response import RESONANCE_RTOL
+    from vibrosync.theory.response import RESONANCE_RTOL
 
     pole = float(poles(preset("table1"), "y")[1])  # omega_n1 = 17.703 rad/s (Eq. 14)
     inside = preset("table1", wm=pole * (1 + 0.9 * RESONANCE_RTOL))

@@ -16,8 +16,8 @@ from vibrosync import simulation as S
 from vibrosync.integrate import dop853 as _dop853
 from vibrosync.machine import dynamics as dyn
 from vibrosync.machine.motors import IdealDrive, table2_motors
-from vibrosync.params import ParameterError, preset
 from vibrosync.simulation.events import _apply_kick
+from vibrosync.theory.params import ParameterError, preset
 
 NO_DAMPING = dict(fx1=0.0, fy1=0.0, fpsi1=0.0, fx2=0.0, fy2=0.0, fpsi2=0.0, f1=0.0, f2=0.0)
 SUMMARY_KEYS = [

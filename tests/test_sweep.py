@@ -15,7 +15,6 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from vibrosync.params import ParameterError, Params, preset
 from vibrosync.quantities import ClosedFormPoint, SimulationPoint, closed_form
 from vibrosync.sweep import (
     DONE_ARRAY,
@@ -35,6 +34,7 @@ from vibrosync.sweep import (
     sweep,
     vectorized,
 )
+from vibrosync.theory.params import ParameterError, Params, preset
 
 TESTS = Path(__file__).resolve().parent
 
@@ -438,7 +438,7 @@ _KILL_SCRIPT = textwrap.dedent(
     sys.path.insert(0, {tests!r})
     import numpy as np
     from test_sweep import slow_point
-    from vibrosync.params import preset
+    from vibrosync.theory.params import preset
     from vibrosync.sweep import Grid, sweep
     grid = Grid({{"kpsi1": np.linspace(2e4, 8e4, 12), "rl": [1.0, 2.0, 3.0, 4.0]}})
     if __name__ == "__main__":

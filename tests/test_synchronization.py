@@ -1,15 +1,15 @@
-"""Tests of vibrosync.synchronization: Eq. 20-27 of Hou et al., Machines 2025, 13, 534."""
+"""Tests of vibrosync.theory.synchronization: Eq. 20-27 of Hou et al., Machines 2025, 13, 534."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from vibrosync.conventions import Convention
 from vibrosync.errors import SingularWarning
-from vibrosync.params import ParameterError, preset
-from vibrosync.response import amplification
-from vibrosync.synchronization import sync_coefficients, synchronous_phase, wrap_angle
+from vibrosync.theory.conventions import Convention
+from vibrosync.theory.params import ParameterError, preset
+from vibrosync.theory.response import amplification
+from vibrosync.theory.synchronization import sync_coefficients, synchronous_phase, wrap_angle
 
 
 def test_table3_theory_values_paper_convention() -> None:

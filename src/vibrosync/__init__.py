@@ -13,41 +13,41 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from vibrosync.conventions import CONSISTENT as CONSISTENT
-from vibrosync.conventions import PAPER as PAPER
-from vibrosync.conventions import Convention as Convention
 from vibrosync.errors import OutputError as OutputError
 from vibrosync.errors import ResonanceWarning as ResonanceWarning
 from vibrosync.errors import VibrosyncError as VibrosyncError
 from vibrosync.errors import VibrosyncWarning as VibrosyncWarning
-from vibrosync.params import PRESETS as PRESETS
-from vibrosync.params import ParameterError as ParameterError
-from vibrosync.params import Params as Params
-from vibrosync.params import load_toml as load_toml
-from vibrosync.params import preset as preset
-from vibrosync.params import save_toml as save_toml
+from vibrosync.theory.conventions import CONSISTENT as CONSISTENT
+from vibrosync.theory.conventions import PAPER as PAPER
+from vibrosync.theory.conventions import Convention as Convention
+from vibrosync.theory.params import PRESETS as PRESETS
+from vibrosync.theory.params import ParameterError as ParameterError
+from vibrosync.theory.params import Params as Params
+from vibrosync.theory.params import load_toml as load_toml
+from vibrosync.theory.params import preset as preset
+from vibrosync.theory.params import save_toml as save_toml
 
 __version__ = "0.1.0"
 
 #: name -> module of the lazily loaded public API
 _LAZY = {
     # modal analysis (Eq. 11-14)
-    "natural_frequencies": "modal",
-    "modes": "modal",
+    "natural_frequencies": "theory.modal",
+    "modes": "theory.modal",
     # steady-state response (Eq. 10, 15)
-    "amplification": "response",
-    "frf": "response",
-    "steady_state": "response",
-    "amplitudes": "response",
-    "damped_amplitudes": "response",
-    "amplitude_curve": "response",
-    "poles": "response",
-    "trajectory": "response",
-    "trajectory_size_ratio": "response",
+    "amplification": "theory.response",
+    "frf": "theory.response",
+    "steady_state": "theory.response",
+    "amplitudes": "theory.response",
+    "damped_amplitudes": "theory.response",
+    "amplitude_curve": "theory.response",
+    "poles": "theory.response",
+    "trajectory": "theory.response",
+    "trajectory_size_ratio": "theory.response",
     # synchronization theory (Eq. 20-27) and first-order vibrational torques
-    "sync_coefficients": "synchronization",
-    "synchronous_phase": "synchronization",
-    "vibrational_torques": "synchronization",
+    "sync_coefficients": "theory.synchronization",
+    "synchronous_phase": "theory.synchronization",
+    "vibrational_torques": "theory.synchronization",
     # motors
     "IdealDrive": "machine.motors",
     "KlossMotor": "machine.motors",

@@ -38,7 +38,7 @@ from vibrosync.errors import (
     VibrosyncError,
     VibrosyncWarning,
 )
-from vibrosync.params import (
+from vibrosync.theory.params import (
     Params,
     field_unit,
     load_config,
@@ -464,7 +464,7 @@ def modes_cmd(
     """Natural frequencies of the x, y and psi chains (Eq. 11-14), rad/s."""
     params = _scalar_params(preset_name, config, sets)
     limits = _check_physical(params)
-    from vibrosync.modal import natural_frequencies
+    from vibrosync.theory.modal import natural_frequencies
 
     data = {d: natural_frequencies(params, d).tolist() for d in ("x", "y", "psi")}
     units = dict.fromkeys(data, "rad/s")
@@ -483,7 +483,7 @@ def response_cmd(
     """Steady-state amplitudes Y1, Y2, X1, X2, zeta (Eq. 10, 15), TSR and poles."""
     params = _scalar_params(preset_name, config, sets)
     limits = _check_physical(params)
-    from vibrosync.response import (
+    from vibrosync.theory.response import (
         amplitudes,
         damped_amplitudes,
         poles,
@@ -522,7 +522,7 @@ def sync_cmd(
     """Synchronization theory: A, B (Eq. 22), H1 (Eq. 26), stable phase difference (Eq. 27)."""
     params = _scalar_params(preset_name, config, sets)
     limits = _check_physical(params)
-    from vibrosync.synchronization import sync_coefficients
+    from vibrosync.theory.synchronization import sync_coefficients
 
     conv = convention.value
     with _result_warnings() as notes:

@@ -11,7 +11,7 @@ escapes is a bug and keeps its traceback.
 The classes keep the built-in bases they always had (``ParameterError`` is a
 ``ValueError``, ``SimulationError`` a ``RuntimeError``, ``OutputError`` an ``OSError``),
 so ``except ValueError`` in existing code still catches them.  They are re-exported from
-the modules that used to define them (``vibrosync.params.ParameterError``, ...).
+the modules that used to define them (``vibrosync.theory.params.ParameterError``, ...).
 
 ::
 

@@ -10,7 +10,7 @@ GUI backend is touched) and returns a ``dict`` of the artists it made, always wi
 keys ``"figure"`` and ``"axes"``.
 
 Theory figures take results keyed by convention name (``"paper"``, ``"consistent"``, see
-:mod:`vibrosync.conventions`) so that both readings of the paper's formulas are drawn
+:mod:`vibrosync.theory.conventions`) so that both readings of the paper's formulas are drawn
 side by side (maps) or overlaid (curves: paper solid, consistent dashed).
 """
 
@@ -352,7 +352,7 @@ def fig5_trajectory(
     """Fig. 5: the VB centroid path (x1, y1) over one period, with its TSR printed.
 
     ``trajectories[convention][a21] = (x1, y1)`` in metres; ``tsr[convention][a21]`` the
-    trajectory size ratio (defined in :func:`vibrosync.response.trajectory_size_ratio`).
+    trajectory size ratio (defined in :func:`vibrosync.theory.response.trajectory_size_ratio`).
     """
     convs = list(trajectories)
     a21s = list(trajectories[convs[0]])

@@ -19,8 +19,8 @@ with ``accepts_axis(name) -> bool`` and then receive those values as ``extra={na
 :class:`SimulationPoint` accepts ``motor1.<attr>`` and ``motor2.<attr>`` (any field of the
 motor dataclasses of :mod:`vibrosync.machine.motors`, e.g. ``motor2.f_supply``).
 
-The physics lives in :mod:`vibrosync.synchronization`, :mod:`vibrosync.response`,
-:mod:`vibrosync.modal` and :mod:`vibrosync.simulation`; they are imported lazily, when a
+The physics lives in :mod:`vibrosync.theory.synchronization`, :mod:`vibrosync.theory.response`,
+:mod:`vibrosync.theory.modal` and :mod:`vibrosync.simulation`; they are imported lazily, when a
 quantity that needs them is evaluated.
 """
 
@@ -36,8 +36,8 @@ from typing import Any
 
 import numpy as np
 
-from vibrosync.conventions import get_convention
-from vibrosync.params import ParameterError, Params
+from vibrosync.theory.conventions import get_convention
+from vibrosync.theory.params import ParameterError, Params
 
 __all__ = [
     "Quantity",
@@ -75,9 +75,9 @@ def _q(name: str, unit: str, doc: str, source: str, attr: str | None = None, **k
     return Quantity(name, unit, doc, source, name if attr is None else attr, **kw)
 
 
-_SYNC = "vibrosync.synchronization:sync_coefficients"
-_AMP = "vibrosync.response:amplitudes"
-_NAT = "vibrosync.modal:natural_frequencies"
+_SYNC = "vibrosync.theory.synchronization:sync_coefficients"
+_AMP = "vibrosync.theory.response:amplitudes"
+_NAT = "vibrosync.theory.modal:natural_frequencies"
 _PARAMS = "params"  # attribute of Params itself
 
 _LIST = [

@@ -4,11 +4,12 @@ Hou, Liang, Zhang, Wang, *Studies on Vibration and Synchronization Characteristi
 Anti-Resonance System Driven by Triple-Frequency Excitation*, Machines 2025, 13(7), 534.
 
 :func:`reproduce` runs a fixed list of stages (one per figure or group of numbers), each
-computing its results through the library (:mod:`vibrosync.modal`,
-:mod:`vibrosync.response`, :mod:`vibrosync.synchronization`, :mod:`vibrosync.simulation`)
-and drawing them with :mod:`vibrosync.figures`; this module holds no physics.  A stage
-whose library part is missing or fails is recorded as ``not available: <reason>`` (or
-``failed: <error>``) and the report is still written; no number is ever invented.
+computing its results through the library (:mod:`vibrosync.theory.modal`,
+:mod:`vibrosync.theory.response`, :mod:`vibrosync.theory.synchronization`,
+:mod:`vibrosync.simulation`) and drawing them with :mod:`vibrosync.figures`; this module
+holds no physics.  A stage whose library part is missing or fails is recorded as
+``not available: <reason>`` (or ``failed: <error>``) and the report is still written; no
+number is ever invented.
 
 Outputs in ``out_dir``: ``report.html`` (self-contained, figures embedded as base64 PNG,
 no external CSS/JS), ``report.md``, ``figures/*.png`` and ``*.svg``, ``summary.json``
@@ -48,7 +49,7 @@ import numpy as np
 from vibrosync import verdicts
 from vibrosync._io import atomic_write_text, check_output_dir
 from vibrosync.errors import OutputError
-from vibrosync.params import preset
+from vibrosync.theory.params import preset
 
 __all__ = [
     "Quantity",
@@ -606,8 +607,8 @@ def _run_stage(run: _Run, name: str, title: str, fn: Callable[[_Run], None], ind
 
 
 def _stage_modal(run: _Run) -> None:
-    modal = _need("modal", "natural_frequencies")
-    response = _need("response", "poles")
+    modal = _need("theory.modal", "natural_frequencies")
+    response = _need("theory.response", "poles")
     p = preset("table1")
     wn = np.asarray(modal.natural_frequencies(p, "y"), dtype=float)
     src = "modal.natural_frequencies(table1, 'y') (Eq. 12-14)"
@@ -662,7 +663,7 @@ def _crest_points(wm: np.ndarray, ky1: np.ndarray, zeta: np.ndarray, frac: float
 
 
 def _stage_fig2(run: _Run) -> None:
-    response = _need("response", "amplitudes")
+    response = _need("theory.response", "amplitudes")
     from vibrosync import figures
 
     c = run.cfg
@@ -717,7 +718,7 @@ def _stage_fig2(run: _Run) -> None:
 
 
 def _stage_fig3(run: _Run) -> None:
-    response = _need("response", "amplitude_curve", "poles")
+    response = _need("theory.response", "amplitude_curve", "poles")
     from vibrosync import figures
 
     c = run.cfg
@@ -746,7 +747,7 @@ def _stage_fig3(run: _Run) -> None:
 
 
 def _stage_fig45(run: _Run) -> None:
-    response = _need("response", "steady_state", "trajectory", "trajectory_size_ratio")
+    response = _need("theory.response", "steady_state", "trajectory", "trajectory_size_ratio")
     from vibrosync import figures
 
     c = run.cfg
@@ -813,7 +814,7 @@ def _stage_fig45(run: _Run) -> None:
 
 
 def _stage_fig6(run: _Run) -> None:
-    sync = _need("synchronization", "sync_coefficients")
+    sync = _need("theory.synchronization", "sync_coefficients")
     from vibrosync import figures
 
     c = run.cfg
@@ -904,7 +905,7 @@ def _stage_fig6(run: _Run) -> None:
 
 
 def _stage_fig7(run: _Run) -> None:
-    sync = _need("synchronization", "sync_coefficients")
+    sync = _need("theory.synchronization", "sync_coefficients")
     from vibrosync import figures
 
     c = run.cfg
@@ -946,7 +947,7 @@ def _stage_fig7(run: _Run) -> None:
                         None, unit, f"synchronization.sync_coefficients({name}).{attr}", conv))
     # the two changes of the consistent convention taken one at a time: the printed M1/M2
     # with the quadrant-correct atan2 isolates the effect of the chi rule
-    from vibrosync.conventions import Convention
+    from vibrosync.theory.conventions import Convention
 
     hybrid = Convention("paper-ratio-atan2", psi_ratio="M", chi_rule="atan2")
     for name, printed in (("fig8", "0.8946"), ("fig9", "3.334")):
@@ -1115,7 +1116,7 @@ def _stage_sim(run: _Run, name: str, suffix: str, motors: str) -> None:
     # amplitudes in the locked window before the kick: simulation against the closed form
     # (Eq. 10) evaluated at the simulated mean speed and locked phase difference
     if lk_b is not None and lk_b.locked and theta_b is not None and sp_b is not None:
-        response = _need("response", "steady_state")
+        response = _need("theory.response", "steady_state")
         amp = res.amplitudes(*before)
         sim_amp = {"x1": amp.X1, "y1": amp.Y1, "psi1": amp.Psi1, "x2": amp.X2, "y2": amp.Y2,
                    "psi2": amp.Psi2}
@@ -1291,9 +1292,9 @@ def _stage_beyond(run: _Run) -> None:
     fit, beside numerical averaging and the closed form in both conventions; epsilon-size
     indicators; the first-order n = 1 theory against a simulation."""
     lk = _need("analysis.locking", "simulated_lock_range")
-    sync = _need("synchronization", "sync_coefficients", "vibrational_torques")
+    sync = _need("theory.synchronization", "sync_coefficients", "vibrational_torques")
     sim = _need("simulation", "simulate", "default_motors")
-    resp = _need("response", "steady_state", "amplitudes")
+    resp = _need("theory.response", "steady_state", "amplitudes")
     t_end, window = (10.0, 4.0) if run.quick else (20.0, 8.0)
     rows: list[list[str]] = []
     out: dict[str, Any] = {}
@@ -1376,7 +1377,7 @@ def _beyond_fig7(run: _Run) -> dict[str, Any]:
     """Fig. 7 curves: closed form (both conventions) against numerical averaging."""
     av = _need("analysis.averaging", "averaged_phase_dynamics")
     sim = _need("simulation", "default_motors")
-    sync = _need("synchronization", "sync_coefficients")
+    sync = _need("theory.synchronization", "sync_coefficients")
     from vibrosync import figures
 
     betas = {math.pi / 3: "π/3", math.pi / 4: "π/4", math.pi / 6: "π/6"}

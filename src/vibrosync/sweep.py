@@ -8,7 +8,7 @@ This module knows only callables (see :mod:`vibrosync.quantities` for the named 
 
 * a *vectorized* callable (``vectorized = True``, e.g. the closed-form quantities of
   Eq. 10-27 of Hou et al., *Machines* 2025, 13, 534) is called **once** with a
-  :class:`~vibrosync.params.Params` whose swept fields are arrays;
+  :class:`~vibrosync.theory.params.Params` whose swept fields are arrays;
 * a *per-point* callable (e.g. one simulation of Section 7 per point) is called once per
   point, in chunks of points per task, on a local process pool (``spawn`` context), a
   Dask ``distributed`` cluster or any :class:`concurrent.futures.Executor`.
@@ -49,7 +49,7 @@ from vibrosync.errors import (
     StoreMismatchError,
     SweepError,
 )
-from vibrosync.params import Params, field_names, parse_value
+from vibrosync.theory.params import Params, field_names, parse_value
 
 __all__ = [
     "Grid",
@@ -316,7 +316,7 @@ def parse_axis(text: str) -> tuple[str, np.ndarray]:
 
     ``"kpsi1=2e4:8e4:61"`` -> ``("kpsi1", np.linspace(2e4, 8e4, 61))`` (start:stop:num,
     both ends included); ``"rl=0.5,1,2"`` -> a list; ``"beta1=pi/6"`` -> one value.
-    Numbers may be expressions such as ``pi/3`` (see :func:`vibrosync.params.parse_value`).
+    Numbers may be expressions such as ``pi/3`` (see :func:`vibrosync.theory.params.parse_value`).
     """
     if "=" not in text:
         raise ParameterError(f"--axis expects NAME=START:STOP:NUM or NAME=V1,V2,..., got {text!r}")

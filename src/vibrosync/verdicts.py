@@ -29,9 +29,9 @@ from typing import Any
 
 import numpy as np
 
-from vibrosync.params import ParameterError, Params
 from vibrosync.quantities import SimulationPoint
 from vibrosync.simulation import RETURN_TOL
+from vibrosync.theory.params import ParameterError, Params
 
 __all__ = [
     "RETURN_TOL",

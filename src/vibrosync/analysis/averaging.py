@@ -88,7 +88,7 @@ import numpy as np
 from scipy import optimize
 
 from vibrosync.machine.dynamics import Mount
-from vibrosync.params import Params
+from vibrosync.theory.params import Params
 
 __all__ = [
     "PeriodicOrbit",

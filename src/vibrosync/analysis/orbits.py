@@ -39,7 +39,7 @@ from vibrosync.machine.motors import (
     IdealDrive,
     operating_point,
 )
-from vibrosync.params import Params
+from vibrosync.theory.params import Params
 
 
 def _ideal_orbit(params: Params, omega: float, theta: float, exact_rotation: bool,

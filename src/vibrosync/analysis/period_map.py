@@ -24,7 +24,7 @@ from vibrosync.machine.motors import (
     KlossMotor,
     with_supply_frequency,
 )
-from vibrosync.params import Params
+from vibrosync.theory.params import Params
 
 TWO_PI = 2.0 * math.pi
 

@@ -14,7 +14,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from vibrosync.params import ParameterError, Params
+from vibrosync.theory.params import ParameterError, Params
 
 __all__ = [
     "Mount",

@@ -41,7 +41,7 @@ s = (ws - omega)/ws (s < 0: generator, s > 1: braking).
 Table 2's 3.7e4 VA "nominal power" is not used: at 470 r/min (49.2 rad/s) and a power
 factor near 0.8 it would be a rated torque of about 600 N*m, some 250 times the shaft
 friction of a 3 kg, 0.05 m eccentric block (about 2.5 N*m with the default friction of
-:mod:`vibrosync.params`).  Such a motor would hold its speed within about 0.005 % and is,
+:mod:`vibrosync.theory.params`).  Such a motor would hold its speed within about 0.005 % and is,
 for practical purposes, an :class:`IdealDrive`.  The rated torque is instead sized to
 the load (:func:`size_rated_torque`); the value is kept as TABLE2_NOMINAL_POWER_VA.
 

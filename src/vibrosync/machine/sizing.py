@@ -26,7 +26,7 @@ import numpy as np
 
 from vibrosync.machine import motors as _motors
 from vibrosync.machine.dynamics import KIND_FREE, N_MECH, Mount
-from vibrosync.params import ParameterError, Params
+from vibrosync.theory.params import ParameterError, Params
 
 __all__ = [
     "load_torques",
@@ -48,8 +48,8 @@ __all__ = [
 
 def rotor_load(params: Params, i: int, w: float) -> float:
     """Mean load torque (N*m) on rotor i (0, 1) turning at constant speed w (rad/s)."""
-    from vibrosync.modal import chain
-    from vibrosync.response import frf
+    from vibrosync.theory.modal import chain
+    from vibrosync.theory.response import frf
 
     mo = (params.mo1, params.mo2)[i]
     fric = (params.f1, params.f2)[i]
@@ -73,7 +73,7 @@ def load_torques(params: Params, speeds: tuple[float, float] | None = None) -> n
     dampers of the linear response to rotor i's own excitation (force amplitude
     mo_i r w_i^2 in x and y, moment mo_i r l w_i^2 in psi, Eq. 7), divided by w_i:
     P = 1/2 w^2 F^2 [c1 |H1 - H2|^2 + c2 |H2|^2] per direction with the exact damped
-    receptances of :func:`vibrosync.response.frf`.  Cross terms between the two
+    receptances of :func:`vibrosync.theory.response.frf`.  Cross terms between the two
     frequencies average to zero; the theta-dependent coupling (third order, MODEL.md) is
     neglected.  Closed form, first order in the small parameter: an estimate used to size
     the motors and to start them at their operating speeds.
@@ -95,14 +95,14 @@ def ripple_torques(params: Params, speeds: tuple[float, float] | None = None) ->
     """Amplitude estimate (N*m) of the oscillating torque on each rotor from the other one.
 
     The other EB (speed w_j) shakes the IB at w_j (exact damped linear response,
-    :func:`vibrosync.response.frf`: amplitudes X2, Y2, Psi2 to the forces mo_j r w_j^2 and
+    :func:`vibrosync.theory.response.frf`: amplitudes X2, Y2, Psi2 to the forces mo_j r w_j^2 and
     the moment mo_j r l w_j^2 of Eq. 7); the shaft of rotor i then feels the inertia
     torques of its block, mo_i r w_j^2 (X2 + Y2) + (Jo_i + mo_i r l) w_j^2 Psi2 (the body-
     acceleration terms of the phi_i equation of Eq. 7, amplitudes added: an upper bound),
     at the frequencies w_j +- w_i, which average to zero over time.  Same-speed rotors
     (n = 1) give 0: their mutual torque is the synchronizing torque, not a ripple.
     """
-    from vibrosync.response import frf
+    from vibrosync.theory.response import frf
 
     if speeds is None:
         speeds = (float(params.wm), float(params.n * params.wm))
@@ -130,13 +130,13 @@ def linear_steady_state(
     """Mechanical state [q, qdot] (16) at t = 0 of the linear steady state (Eq. 10-11).
 
     Rotors at constant speeds w_i and phases phases_i; bodies on the exact damped linear
-    response (:func:`vibrosync.response.frf`) to the first-order EB forces of the derived
+    response (:func:`vibrosync.theory.response.frf`) to the first-order EB forces of the derived
     equations: x2: mo r w^2 sin(phi), y2: mo r w^2 cos(phi), psi2: mo r w^2 (s_x cos phi -
     s_y sin phi) (= mo r l w^2 cos(phi - beta) for the paper mount).  Used by
     ``initial_state="steady"`` and to check the simulator against the closed form.
     """
     from vibrosync.machine.dynamics import shaft_positions
-    from vibrosync.response import frf
+    from vibrosync.theory.response import frf
 
     s = shaft_positions(params, mount)
     y = np.zeros(N_MECH)

@@ -17,7 +17,7 @@ from vibrosync.machine.layout import (
     _mount_sign,
     check_mechanics,
 )
-from vibrosync.params import Params
+from vibrosync.theory.params import Params
 
 __all__ = ["SymbolicModel", "symbol_values", "derive_equations", "NumpyModel", "numpy_model",
            "mass_matrix", "energy"]

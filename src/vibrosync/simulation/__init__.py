@@ -22,7 +22,7 @@ Motors
 ``motors=None`` (or ``"kloss"``, ``"dq"``, ``"ideal"``) uses the Table 2 motors with their
 rated torque sized to the load at the operating speeds (wm, n wm):
 :func:`load_torques` = shaft friction f_i w_i + the vibration load, computed in closed form
-from the exact damped linear response (:func:`vibrosync.response.frf`): the power the
+from the exact damped linear response (:func:`vibrosync.theory.response.frf`): the power the
 dampers dissipate at the rotor's own frequency divided by its speed.  The motors then
 carry the load at their rated speeds 470 and 1410 r/min (49.22, 147.65 rad/s), so EB1 is
 not captured below the psi resonance near fig8's operating point (MODEL.md).  ``wm`` is

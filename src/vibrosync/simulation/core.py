@@ -18,10 +18,10 @@ from vibrosync.machine.sizing import (
     resolve_motors,
     with_motor_inertia,
 )
-from vibrosync.params import Params
 from vibrosync.simulation.backends import MAX_STEPS, _run_compiled, _run_scipy
 from vibrosync.simulation.events import Kick
 from vibrosync.simulation.result import SimulationResult
+from vibrosync.theory.params import Params
 
 __all__ = ["simulate", "RTOL_RANGE", "ATOL_RANGE", "DOP853_STABILITY"]
 
@@ -110,7 +110,7 @@ def _fastest_mode(params: Params) -> tuple[float, str]:
     The explicit integrator's step is bounded by DOP853_STABILITY / |lambda|max whatever
     the tolerance, so this bounds the number of steps from below before a run starts.
     """
-    from vibrosync.modal import chain
+    from vibrosync.theory.modal import chain
 
     best, where = 0.0, "y"
     for d in ("x", "y", "psi"):

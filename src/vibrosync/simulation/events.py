@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from vibrosync.machine.dynamics import numpy_model
-from vibrosync.params import ParameterError, Params
+from vibrosync.theory.params import ParameterError, Params
 
 __all__ = ["Kick", "paper_kick"]
 

@@ -23,8 +23,8 @@ from vibrosync._io import atomic_write_bytes
 from vibrosync.errors import SimulationError
 from vibrosync.machine import motors as _motors
 from vibrosync.machine.motors import FreeRotor
-from vibrosync.params import Params
 from vibrosync.simulation.events import Kick
+from vibrosync.theory.params import Params
 
 __all__ = [
     "LOCK_DRIFT_TOL",
