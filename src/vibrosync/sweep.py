@@ -830,6 +830,32 @@ def shutdown_pools() -> None:
 atexit.register(shutdown_pools)
 
 
+_quiet_installed = False
+
+
+def _quiet_aborted_pool_threads() -> None:
+    """Keep the errors of a process pool's manager thread off stderr once abort() has
+    terminated its workers.
+
+    The manager thread then finds the pool broken and tears its queues down while the
+    workers are being killed under it; what it raises there (a closed pipe, a handle
+    gone) is the expected end of an interrupted sweep, not a bug, and the user has had
+    the one-line message.  Errors of every other thread still reach the previous hook.
+    """
+    global _quiet_installed
+    if _quiet_installed:
+        return
+    _quiet_installed = True
+    previous = threading.excepthook
+
+    def hook(args: Any) -> None:
+        if type(args.thread).__name__ == "_ExecutorManagerThread":
+            return
+        previous(args)
+
+    threading.excepthook = hook
+
+
 class _Backend:
     n_workers: int = 1
 
@@ -880,6 +906,7 @@ class _ExecutorBackend(_Backend):
         the tasks they run; completed chunks are already in the store."""
         if self.cached is None:
             return
+        _quiet_aborted_pool_threads()
         if _POOLS.get(self.cached) is self.executor:
             del _POOLS[self.cached]
         procs = list(getattr(self.executor, "_processes", {}).values())
