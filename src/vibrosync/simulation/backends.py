@@ -20,7 +20,15 @@ import numpy as np
 
 from vibrosync.integrate.status import Status
 from vibrosync.machine import motors as _motors
-from vibrosync.machine.dynamics import IDX_DPHI, N_MECH, STATE_NAMES, numpy_model
+from vibrosync.machine.dynamics import (
+    IDX_DISPLACEMENTS,
+    IDX_DPHI,
+    IDX_PHI,
+    IDX_SWINGS,
+    N_MECH,
+    STATE_NAMES,
+    numpy_model,
+)
 from vibrosync.simulation.events import _apply_kick
 from vibrosync.simulation.result import SolverStats
 
@@ -110,7 +118,7 @@ def _run_compiled(params, P, pair, n_states, y0, t_end, kicks, t_out, out, rtol,
     mp1 = np.ascontiguousarray(pair[0].pack(), dtype=np.float64)
     mp2 = np.ascontiguousarray(pair[1].pack(), dtype=np.float64)
     lim = _limits(pair)
-    window = np.array([0.0, y0[6], 0.0, y0[7]])
+    window = np.array([0.0, y0[IDX_PHI], 0.0, y0[IDX_PHI + 1]])
     stats = np.zeros(5, dtype=np.int64)
     ctrl = np.zeros(2)
     y = y0.copy()
@@ -145,7 +153,7 @@ def _run_compiled(params, P, pair, n_states, y0, t_end, kicks, t_out, out, rtol,
             break
         if seg < len(kicks):
             y[:] = _apply_kick(kicks[seg], y, params, pair, exact_rotation, mount)
-            window[:] = (t, y[6], t, y[7])  # stall windows restart at a kick
+            window[:] = (t, y[IDX_PHI], t, y[IDX_PHI + 1])  # stall windows restart at a kick
     st = SolverStats(int(stats[0]), int(stats[1]), int(stats[2]), int(stats[3]), wall,
                      "compiled", n_seg)
     if status == 0:
@@ -153,9 +161,9 @@ def _run_compiled(params, P, pair, n_states, y0, t_end, kicks, t_out, out, rtol,
     j = int(stats[4])
     msg = _fail_message(status, j, y.size)
     if status == Status.STALLED:
-        i = j - 14
+        i = j - IDX_DPHI
         t_began = float(window[2 * i])
-        mean = (y[6 + i] - window[2 * i + 1]) / (t - t_began)
+        mean = (y[IDX_PHI + i] - window[2 * i + 1]) / (t - t_began)
         msg += (f": {mean:.4g} rad/s from t = {t_began:.6g} s to {t:.6g} s "
                 f"(threshold {lim[3 + 2 * i]:.4g} rad/s)")
         return "stalled", t_began, k_out, st, msg
@@ -181,10 +189,10 @@ def _run_scipy(params, P, pair, n_states, y0, t_end, kicks, t_out, out, rtol, at
         for i in range(2):
             if kinds[i] > 0:
                 xs = np.ascontiguousarray(y[offs[i]:offs[i] + n_states[i]])
-                te[i] = _motors.motor_torque(kinds[i], packs[i], y[14 + i], xs)
+                te[i] = _motors.motor_torque(kinds[i], packs[i], y[IDX_DPHI + i], xs)
                 if n_states[i]:
                     dx = np.empty(n_states[i])
-                    _motors.motor_derivs(kinds[i], packs[i], y[14 + i], xs, dx)
+                    _motors.motor_derivs(kinds[i], packs[i], y[IDX_DPHI + i], xs, dx)
                     dy[offs[i]:offs[i] + n_states[i]] = dx
         qdd, te_out = nm.accelerations(y[:8], y[8:16], (te[0], te[1]), ideal)
         dy[8:16] = qdd
@@ -238,8 +246,8 @@ def _run_scipy(params, P, pair, n_states, y0, t_end, kicks, t_out, out, rtol, at
     # health checks on the samples (the scipy path checks after the fact)
     if status == "ok" and k_out:
         bad = np.zeros(k_out, dtype=bool)
-        bad |= np.any(np.abs(out[:k_out, [0, 1, 3, 4]]) > lim[0], axis=1)
-        bad |= np.any(np.abs(out[:k_out, [2, 5]]) > lim[1], axis=1)
+        bad |= np.any(np.abs(out[:k_out, list(IDX_DISPLACEMENTS)]) > lim[0], axis=1)
+        bad |= np.any(np.abs(out[:k_out, list(IDX_SWINGS)]) > lim[1], axis=1)
         k_bad = int(np.argmax(bad)) if bad.any() else k_out
         # the stall rule on the samples, window by window, restarting at each kick
         stall: tuple[int, float, int] | None = None
@@ -252,7 +260,7 @@ def _run_scipy(params, P, pair, n_states, y0, t_end, kicks, t_out, out, rtol, at
                 # [0, b] first, then (a, b]
                 lo = int(np.searchsorted(ts, a, side="right" if a > 0.0 else "left"))
                 hi = int(np.searchsorted(ts, b + 1e-12, side="right"))
-                hit = _stall_scan(ts[lo:hi], out[lo:hi, 6 + i], lim[2 + 2 * i],
+                hit = _stall_scan(ts[lo:hi], out[lo:hi, IDX_PHI + i], lim[2 + 2 * i],
                                   lim[3 + 2 * i], a)
                 if hit is not None:
                     k = lo + hit[0]
@@ -262,8 +270,8 @@ def _run_scipy(params, P, pair, n_states, y0, t_end, kicks, t_out, out, rtol, at
         if stall is not None and stall[0] < k_bad:
             k, t_began, i = stall
             t_det = float(t_out[k])
-            mean = (out[k, 6 + i] - np.interp(t_began, t_out[:k_out], out[:k_out, 6 + i])) / (
-                t_det - t_began)
+            phi = out[:k_out, IDX_PHI + i]
+            mean = (phi[k] - np.interp(t_began, t_out[:k_out], phi)) / (t_det - t_began)
             status, t_fail = "stalled", t_began
             msg = _fail_message(Status.STALLED, IDX_DPHI + i, n) + (
                 f": {mean:.4g} rad/s from t = {t_began:.6g} s to {t_det:.6g} s "
