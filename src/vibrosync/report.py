@@ -48,6 +48,7 @@ import numpy as np
 
 from vibrosync import verdicts
 from vibrosync._io import atomic_write_text, check_output_dir
+from vibrosync._numeric import TWO_PI
 from vibrosync.errors import OutputError
 from vibrosync.theory.params import preset
 
@@ -73,7 +74,6 @@ PAPER = (
 )
 
 CONVENTIONS = ("paper", "consistent")
-TWO_PI = 2.0 * math.pi
 A21_VALUES = (0.4, 0.6, 1.0)
 M2_VALUES = (60.0, 90.0, 120.0)
 BETA1_VALUES = (math.pi / 3, math.pi / 4, math.pi / 6)

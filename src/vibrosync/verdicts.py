@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from vibrosync._numeric import TWO_PI, wrap_pi
 from vibrosync.quantities import SimulationPoint
 from vibrosync.simulation import RETURN_TOL
 from vibrosync.theory.params import ParameterError, Params
@@ -56,7 +57,6 @@ __all__ = [
     "map_reading",
 ]
 
-TWO_PI = 2.0 * math.pi
 
 #: Verdict codes of a kicked run (the ``verdict`` variable of a motor map).
 FAILED, NOT_LOCKED, SLIPS, SETTLING, MOVED, RETURNS = -1, 0, 1, 2, 3, 4
@@ -74,7 +74,7 @@ VERDICTS: dict[int, str] = {
 
 def circular_distance(a: float, b: float) -> float:
     """|a - b| on the circle, in [0, pi] (rad)."""
-    return abs((float(a) - float(b) + math.pi) % TWO_PI - math.pi)
+    return abs(wrap_pi(float(a) - float(b)))
 
 
 def _opt_float(v: Any) -> float | None:

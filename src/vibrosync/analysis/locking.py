@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from vibrosync._numeric import TWO_PI, wrap_pi
 from vibrosync.errors import ParameterError
 
 __all__ = [
@@ -37,7 +38,6 @@ __all__ = [
     "PARAMETER_ALIASES",
 ]
 
-TWO_PI = 2.0 * math.pi
 
 
 @dataclass(frozen=True)
@@ -151,10 +151,6 @@ def adler_theta(delta: np.ndarray | float, theta_c: float, c: float, h: float) -
         return theta_c - np.arcsin(np.where(np.abs(u) <= 1.0, u, np.nan))
 
 
-def _wrap_pi(a: np.ndarray) -> np.ndarray:
-    return (a + math.pi) % TWO_PI - math.pi
-
-
 def fit_adler(
     delta: np.ndarray,
     theta: np.ndarray,
@@ -178,7 +174,7 @@ def fit_adler(
         u = np.clip((d - c) / h, -1.0, 1.0)
         w = np.sqrt(np.maximum(1.0 - u * u, 0.0)) + 1e-12
         tc = float(np.angle(np.sum(w * np.exp(1j * (th + np.arcsin(u))))))
-        return tc, _wrap_pi(th - (tc - np.arcsin(u)))
+        return tc, wrap_pi(th - (tc - np.arcsin(u)))
 
     if edges is not None:
         lo, hi = float(min(edges)), float(max(edges))

@@ -20,6 +20,7 @@ import numpy as np
 import xarray as xr
 
 from vibrosync._io import atomic_write_bytes
+from vibrosync._numeric import wrap_pi
 from vibrosync.errors import SimulationError
 from vibrosync.machine import motors as _motors
 from vibrosync.machine.motors import FreeRotor
@@ -196,11 +197,6 @@ class SimulatedAmplitudes:
 #: Per-window keys of :meth:`SimulationResult.summary` (each with _before and _after).
 _SUMMARY_WINDOW_KEYS = ("speeds", "locked", "state", "theta", "drift", "relaxation_time",
                         "t_needed", "speed_min", "speed_swing", "hunting")
-
-
-def _wrap_pi(a: float) -> float:
-    """Angle wrapped to [-pi, pi), rad."""
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
 @dataclass(frozen=True, eq=False)
@@ -405,7 +401,7 @@ class SimulationResult:
             # the phase before the kick was bounded: a lock after it must be back there
             returned = False
             if after.locked:
-                gap = abs(_wrap_pi(float(after.theta) - float(before.theta_mean)))
+                gap = abs(wrap_pi(float(after.theta) - float(before.theta_mean)))
                 returned = bool(gap <= RETURN_TOL)
                 if not returned:
                     out["state_after"] = "moved"
