@@ -96,3 +96,14 @@ def test_batch_arguments_are_checked():
     with pytest.raises(ParameterError, match="rtol"):
         S.simulate_batch([preset("fig8")], rtol=1.0)
     assert math.isclose(S.simulate_batch([preset("fig8")], t_end=0.01)[0].t_end, 0.01)
+
+
+def test_batch_takes_the_options_of_simulate_and_no_others():
+    p = preset("fig8")
+    with pytest.raises(ParameterError, match="t_ned"):
+        S.simulate_batch([p], t_ned=1.0)
+    for name in ("backend", "progress"):  # simulate's own, not available in a batch
+        with pytest.raises(ParameterError, match=name):
+            S.simulate_batch([p], **{name: None})
+    (r,) = S.simulate_batch([p], t_end=0.2, sample_dt=0.01, rtol=1e-9, method="dop853")
+    _same(r, S.simulate(p, t_end=0.2, sample_dt=0.01, rtol=1e-9, method="dop853"))

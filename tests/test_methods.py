@@ -97,3 +97,67 @@ def test_unknown_method_and_scipy_method_are_refused():
         S.simulate(p, t_end=0.01, method="rk4")
     with pytest.raises(ParameterError, match="scipy"):
         S.simulate(p, t_end=0.01, backend="scipy", method="dop853")
+
+
+# ---------------------------------------------------------------------- the CLI's --method
+
+
+def _cli(*args):
+    from typer.testing import CliRunner
+
+    from vibrosync.cli import app
+
+    return CliRunner().invoke(app, list(args))
+
+
+@pytest.mark.parametrize("command", ["simulate", "sweep", "lock-range"])
+def test_method_option_is_documented(command):
+    result = _cli(command, "--help")
+    assert result.exit_code == 0
+    text = " ".join(result.output.split())
+    assert "--method" in text
+    for choice in ("auto", "dop853", "dop853-fast"):
+        assert choice in text
+
+
+@pytest.mark.parametrize("method", ["dop853", "dop853-fast"])
+def test_simulate_command_runs_and_records_the_method(method):
+    import json
+
+    result = _cli("simulate", "--preset", "fig8", "--t-end", "0.3", "--method", method,
+                  "--json")
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert data["method"] == method
+    run = S.simulate(preset("fig8"), t_end=0.3, method=method)
+    assert (data["n_steps"], data["n_rhs"]) == (run.stats.n_steps, run.stats.n_rhs)
+
+
+def test_simulate_command_default_method_is_auto_and_bad_ones_are_refused():
+    import json
+
+    result = _cli("simulate", "--preset", "fig8", "--t-end", "0.1", "--json")
+    assert result.exit_code == 0, result.output
+    assert json.loads(result.stdout)["method"] == S.simulate(
+        preset("fig8"), t_end=0.1).options["method"]
+    assert _cli("simulate", "--t-end", "0.1", "--method", "rk4").exit_code == 2
+    result = _cli("simulate", "--t-end", "0.1", "--backend", "scipy", "--method", "dop853")
+    assert result.exit_code == 2
+    assert "scipy" in result.output
+
+
+def test_sweep_command_passes_the_method_to_every_point(tmp_path):
+    import json
+
+    from vibrosync.sweep import open_sweep
+
+    store = tmp_path / "s.zarr"
+    result = _cli("sweep", "--preset", "fig8", "--axis", "kpsi1=4e4,5e4", "--simulate",
+                  "--t-end", "0.3", "--method", "dop853", "--workers", "1", "--store",
+                  str(store), "--json")
+    assert result.exit_code == 0, result.output
+    assert json.loads(result.stdout)["method"] == "dop853"
+    ds = open_sweep(store)
+    for k in (4e4, 5e4):
+        run = S.simulate(preset("fig8", kpsi1=k), t_end=0.3, method="dop853")
+        assert float(ds["n_steps"].sel(kpsi1=k)) == run.stats.n_steps

@@ -28,6 +28,7 @@ from vibrosync.cli.inputs import (
 )
 from vibrosync.cli.options import ConfigOpt, JsonOpt, MotorChoice, MotorOpt, PresetOpt, SetOpt
 from vibrosync.cli.output import print_json, print_table
+from vibrosync.cli.simulate import MethodChoice, MethodOpt, resolved_method
 from vibrosync.errors import CliError
 
 __all__ = ["lock_range_cmd"]
@@ -57,6 +58,7 @@ def lock_range_cmd(
     tolerance: Annotated[
         float | None, typer.Option("--tolerance", help="Edge bisection tolerance.")
     ] = None,
+    method: MethodOpt = MethodChoice.auto,
     as_json: JsonOpt = False,
 ) -> None:
     """Locking range of a motor parameter by bracketing simulations, with the Adler fit."""
@@ -96,8 +98,9 @@ def lock_range_cmd(
         t_end=t_end,
         window=window,
         on_probe=on_probe,
+        simulate_options={"method": method.value},
     )
-    data = res.to_dict()
+    data = {**res.to_dict(), "method": resolved_method(method)}
     if as_json:
         print_json(data)
         return
@@ -107,5 +110,6 @@ def lock_range_cmd(
         for k in ("locked_min", "locked_max", "theta_center", "center", "half_width", "fit_rms")
     ]
     rows.append(("probes", len(data["points"]), ""))
+    rows.append(("method", data["method"], ""))
     name = effective_preset(preset_name, config)
     print_table(f"locking range of {param} ({name}, {motor.value} motors)", rows)

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from enum import StrEnum
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -45,7 +46,34 @@ from vibrosync.errors import CliError
 from vibrosync.syntax import parse_kick
 from vibrosync.theory.params import Params
 
-__all__ = ["simulate_cmd"]
+__all__ = ["simulate_cmd", "MethodChoice", "MethodOpt", "resolved_method"]
+
+
+class MethodChoice(StrEnum):
+    """``--method`` of the compiled backend (``simulate(method=...)``; also ``sweep
+    --simulate`` and ``lock-range``)."""
+
+    auto = "auto"
+    dop853 = "dop853"
+    fast = "dop853-fast"
+
+
+MethodOpt = Annotated[
+    MethodChoice,
+    typer.Option(
+        "--method",
+        help="Integration method of the compiled backend: auto (= dop853-fast), dop853 (the "
+        "reference right-hand side: earlier results to the last bit) or dop853-fast (equal "
+        "to round-off, faster).",
+    ),
+]
+
+
+def resolved_method(method: MethodChoice) -> str:
+    """The method ``--method`` runs (recorded in the JSON output): "auto" resolved."""
+    from vibrosync.simulation.backends import resolve_method
+
+    return resolve_method(method.value, "compiled")
 
 
 def _motor_warnings(params: Params, pair: Sequence[Any]) -> list[str]:
@@ -88,6 +116,7 @@ def simulate_cmd(
     backend: Annotated[
         BackendChoice, typer.Option("--backend", help="compiled (Numba) or scipy (solve_ivp).")
     ] = BackendChoice.compiled,
+    method: MethodOpt = MethodChoice.auto,
     rtol: Annotated[float, typer.Option("--rtol", help="Relative tolerance, 1e-14 to 1e-2.")] = (
         1e-8
     ),
@@ -105,6 +134,8 @@ def simulate_cmd(
     data and wins.
     """
     if machine is not None:
+        if method is not MethodChoice.auto:
+            raise CliError("--method applies to the built-in machine, not to --machine files")
         return machine_cmd.simulate(machine, config, sets, t_end, kick, rtol, atol, out, as_json)
     params, overrides = build_inputs(preset_name, config, sets)
     require_scalar(params)
@@ -134,7 +165,8 @@ def simulate_cmd(
     motors = build_motors(params, motor.value, overrides)
     notes = _motor_warnings(params, motors)
     kwargs: dict[str, Any] = dict(
-        motors=motors, t_end=t_end, events=events, rtol=rtol, atol=atol, backend=backend.value
+        motors=motors, t_end=t_end, events=events, rtol=rtol, atol=atol, backend=backend.value,
+        method=method.value,
     )
     with progress_bar("simulating", t_end) as update:
         if "progress" in simulation.simulate.__code__.co_varnames:
@@ -149,7 +181,7 @@ def simulate_cmd(
                 f"EB{i + 1} speed swings by more than {simulation.HUNTING_SWING:.0%} of its "
                 "mean (see speed_swing_*): the motor hunts or the rotor slips"
             )
-    data = result.to_dict()
+    data = {**result.to_dict(), "method": result.options["method"]}
     if as_json:
         print_json({**data, "warnings": notes})
     else:

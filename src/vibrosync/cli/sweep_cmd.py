@@ -39,6 +39,7 @@ from vibrosync.cli.options import (
     SetOpt,
 )
 from vibrosync.cli.output import print_json, print_table, progress_bar
+from vibrosync.cli.simulate import MethodChoice, MethodOpt, resolved_method
 from vibrosync.errors import CliError
 from vibrosync.theory.params import Params
 
@@ -71,6 +72,7 @@ def sweep_cmd(
     ] = False,
     t_end: Annotated[float, typer.Option("--t-end", help="Simulated time per point, s.")] = 30.0,
     motor: MotorOpt = MotorChoice.kloss,
+    method: MethodOpt = MethodChoice.auto,
     scheduler: Annotated[
         str | None,
         typer.Option("--scheduler", help="Dask scheduler address tcp://HOST:PORT."),
@@ -116,6 +118,8 @@ def sweep_cmd(
     executor: Any = scheduler if scheduler is not None else workers
     if simulate:
         sim_options: dict[str, Any] = {"t_end": t_end, "motors": motor.value}
+        if method is not MethodChoice.auto:  # the default keeps the stores' key
+            sim_options["method"] = method.value
         if overrides:
             build_motors(params, motor.value, overrides)  # refuse bad motor data up front
             sim_options["motor_overrides"] = overrides
@@ -150,6 +154,7 @@ def sweep_cmd(
         "status": counts,
         "failures": failures,
         "warnings": notes,
+        **({"method": resolved_method(method)} if simulate else {}),
     }
     if as_json:
         print_json(data)

@@ -23,7 +23,6 @@ available here (use :func:`simulate`).
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Sequence
 from typing import Any
@@ -32,19 +31,25 @@ import numba
 import numpy as np
 
 from vibrosync.errors import ParameterError
-from vibrosync.machine.dynamics import IDX_PHI, Mount
+from vibrosync.machine.dynamics import IDX_PHI
 from vibrosync.simulation.backends import (
     MAX_STEPS,
     compiled_inputs,
     compiled_outcome,
     limits,
 )
-from vibrosync.simulation.core import _check_memory, _finish, _prepare, _Run
-from vibrosync.simulation.events import Kick, _apply_kick
+from vibrosync.simulation.core import (
+    _check_memory,
+    _finish,
+    _prepare,
+    _Run,
+    simulate_options,
+)
+from vibrosync.simulation.events import _apply_kick
 from vibrosync.simulation.result import SimulationResult
 from vibrosync.theory.params import Params
 
-__all__ = ["simulate_batch", "points_of"]
+__all__ = ["simulate_batch", "simulate_each", "points_of"]
 
 
 def points_of(points: Any) -> list[Params]:
@@ -74,32 +79,43 @@ def points_of(points: Any) -> list[Params]:
 def simulate_batch(
     points: Any,
     *,
-    motors: Any = None,
-    t_end: float = 40.0,
-    events: Sequence[Kick] = (),
-    initial_state: Any = None,
-    rtol: float = 1e-8,
-    atol: float = 1e-10,
-    method: str = "auto",
-    exact_rotation: bool = True,
-    mount: Mount = "paper",
-    sample_dt: float = 1e-3,
-    max_step: float = math.inf,
     threads: int | None = None,
     point_motors: Sequence[Any] | None = None,
+    **options: Any,
 ) -> list[SimulationResult]:
     """Simulate every point of ``points`` (see the module docstring) in one compiled call.
 
-    The keyword arguments are those of :func:`simulate` (the compiled backend), applied
-    to every point; ``motors`` None or a name sizes the motors to each point.
+    ``options``: the keyword arguments of :func:`simulate` (``motors``, ``t_end``,
+    ``events``, ``rtol``, ``method``, ...; not ``backend`` nor ``progress``), applied to
+    every point; ``motors`` None or a name sizes the motors to each point.
     ``point_motors``: one ``motors`` value per point instead (e.g. the probes of a
     locking-range search, each with motor 2 at another supply frequency).
     ``threads``: Numba threads for the call (default: Numba's current setting, one per
-    core).  Returns a list of :class:`SimulationResult`, one per point, in order.
+    core).  Returns a list of :class:`SimulationResult`, one per point, in order; the
+    first point that cannot be set up raises its error.
     """
+    out = simulate_each(points, threads=threads, point_motors=point_motors, **options)
+    for res in out:
+        if isinstance(res, Exception):
+            raise res
+    return out  # type: ignore[return-value]
+
+
+def simulate_each(
+    points: Any,
+    *,
+    threads: int | None = None,
+    point_motors: Sequence[Any] | None = None,
+    **options: Any,
+) -> list[SimulationResult | Exception]:
+    """:func:`simulate_batch`, with the error of a point that cannot be set up (a
+    :class:`ParameterError`, a motor that cannot be sized) in its place in the list
+    instead of raised: a sweep records it and the other points still run."""
     from vibrosync.integrate import dop853 as _dop853
     from vibrosync.integrate.batch import integrate_many
 
+    opts = simulate_options(options, refused=("backend", "progress"))
+    motors = opts.pop("motors")
     pts = points_of(points)
     if not pts:
         return []
@@ -115,18 +131,18 @@ def simulate_batch(
                 f"{len(per_point)}" + (" and motors as well" if motors is not None else ""),
                 field_name="point_motors",
             )
-    runs = [
-        _prepare(p, motors=m, t_end=t_end, events=events, initial_state=initial_state,
-                 rtol=rtol, atol=atol, backend="compiled", method=method,
-                 exact_rotation=exact_rotation, mount=mount, sample_dt=sample_dt,
-                 max_step=max_step, allocate=False)
-        for p, m in zip(pts, per_point, strict=True)
-    ]
-    _dop853.refresh_cache()
-    results: list[SimulationResult | None] = [None] * len(runs)
+    results: list[SimulationResult | Exception | None] = [None] * len(pts)
+    runs: dict[int, _Run] = {}
+    for k, (p, m) in enumerate(zip(pts, per_point, strict=True)):
+        try:
+            runs[k] = _prepare(p, motors=m, backend="compiled", allocate=False, **opts)
+        except Exception as exc:  # noqa: BLE001 - the point's error is its result
+            results[k] = exc
+    if runs:
+        _dop853.refresh_cache()
     # one compiled call per state size (d-q motors carry electrical states)
     groups: dict[int, list[int]] = {}
-    for k, run in enumerate(runs):
+    for k, run in runs.items():
         groups.setdefault(run.y0.size, []).append(k)
     old_threads = numba.get_num_threads()
     try:

@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -24,7 +25,7 @@ from vibrosync.simulation.events import Kick
 from vibrosync.simulation.result import SimulationResult
 from vibrosync.theory.params import Params
 
-__all__ = ["simulate", "RTOL_RANGE", "ATOL_RANGE", "DOP853_STABILITY"]
+__all__ = ["simulate", "simulate_options", "RTOL_RANGE", "ATOL_RANGE", "DOP853_STABILITY"]
 
 
 def _positive(name: str, value: Any, unit: str) -> float:
@@ -270,6 +271,25 @@ def simulate(
         run.method,
     )
     return _finish(run, *outcome)
+
+
+def simulate_options(given: Mapping[str, Any], *, refused: Sequence[str] = ()) -> dict[str, Any]:
+    """The keyword options of :func:`simulate` with their defaults, ``given`` applied.
+
+    The one list of the simulator's options (:func:`simulate_batch` takes the same ones);
+    a name that :func:`simulate` does not take, or one of ``refused`` (options the
+    caller cannot honour), raises :class:`ParameterError` naming the accepted ones.
+    """
+    defaults = {name: p.default for name, p in inspect.signature(simulate).parameters.items()
+                if p.kind is inspect.Parameter.KEYWORD_ONLY and name not in refused}
+    unknown = sorted(set(given) - set(defaults))
+    if unknown:
+        raise ParameterError(
+            f"unknown simulation option(s) {', '.join(map(repr, unknown))}: expected one of "
+            f"{', '.join(defaults)}",
+            field_name=unknown[0],
+        )
+    return {**defaults, **given}
 
 
 @dataclasses.dataclass
