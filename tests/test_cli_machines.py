@@ -40,8 +40,8 @@ def test_simulate_paper_machine_file_gives_what_the_preset_gives(cli):
     a = _json(cli("simulate", "--machine", EXAMPLES / "paper-fig8.toml", "--json"))
     b = _json(cli("simulate", "--preset", "fig8", "--json"))
     for d in (a, b):  # solver statistics of two different right-hand sides
-        for k in ("wall_s", "n_rhs", "n_steps"):
-            d.pop(k)
+        for k in ("wall_s", "n_rhs", "n_steps", "method"):  # method: built-in machine only
+            d.pop(k, None)
     _close(a, b)
 
 
