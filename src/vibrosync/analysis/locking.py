@@ -19,7 +19,7 @@ scan); :func:`fit_adler` fits the law above to the locked points.  Both work on 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Generator
 from dataclasses import dataclass, fields
 
 import numpy as np
@@ -255,6 +255,7 @@ def bracket_lock_range(
     max_expand: int = 12,
     n_interior: int = 5,
     on_probe: Callable[[LockProbe], None] | None = None,
+    probe_many: Callable[[list[float]], list[LockProbe]] | None = None,
 ) -> LockRange:
     """Find the locked interval of a detuning parameter around ``start``.
 
@@ -266,6 +267,13 @@ def bracket_lock_range(
     ``tolerance``, and (4) adds ``n_interior`` evenly spaced interior points for the
     theta(delta) curve and fits the Adler law to all locked points.
 
+    ``probe_many(deltas) -> probes``, when given, evaluates several values at once (e.g.
+    in one multi-threaded call): the two edges are then searched side by side, one probe
+    of each per call, and the interior points in one call.  Every edge search depends
+    only on its own probes, so the probes made and the result are those of the one-by-one
+    search; only the order of ``points`` differs (the upper edge's and the lower edge's
+    probes alternate).
+
     Raises ValueError when no locked point is found.
     """
     if not (step > 0 and tolerance > 0):
@@ -273,14 +281,7 @@ def bracket_lock_range(
     points: list[LockProbe] = []
     cache: dict[float, LockProbe] = {}
 
-    def ev(x: float) -> LockProbe:
-        x = float(x)
-        if x in cache:
-            return cache[x]
-        try:
-            res = probe(x)
-        except Exception as exc:  # a failed point is recorded, never fatal
-            res = LockProbe(delta=x, locked=False, error=f"{type(exc).__name__}: {exc}")
+    def record(x: float, res: LockProbe) -> LockProbe:
         if res.delta != x:
             res = LockProbe(x, res.locked, res.theta, res.drift, res.error)
         cache[x] = res
@@ -288,6 +289,34 @@ def bracket_lock_range(
         if on_probe is not None:
             on_probe(res)
         return res
+
+    def failed(x: float, exc: Exception) -> LockProbe:
+        # a failed point is recorded, never fatal
+        return LockProbe(delta=x, locked=False, error=f"{type(exc).__name__}: {exc}")
+
+    def ev(x: float) -> LockProbe:
+        x = float(x)
+        if x in cache:
+            return cache[x]
+        try:
+            res = probe(x)
+        except Exception as exc:
+            res = failed(x, exc)
+        return record(x, res)
+
+    def ev_many(xs: list[float]) -> dict[float, LockProbe]:
+        todo = list(dict.fromkeys(float(x) for x in xs if float(x) not in cache))
+        if len(todo) > 1 and probe_many is not None:
+            try:
+                got = list(probe_many(todo))
+                if len(got) != len(todo):
+                    raise ValueError(f"probe_many returned {len(got)} probes for {len(todo)}")
+            except Exception:  # noqa: BLE001 - then one by one, each failure recorded
+                got = None
+            if got is not None:
+                for x, res in zip(todo, got, strict=True):
+                    record(x, res)
+        return {float(x): ev(x) for x in xs}
 
     lo_b, hi_b = bounds
     centre = float(np.clip(start, lo_b, hi_b))
@@ -302,43 +331,69 @@ def bracket_lock_range(
                 f"(step {step:g}){why}"
             )
 
-    def walk(direction: int) -> tuple[float, float | None]:
-        locked_x = centre
+    def edge(direction: int) -> Generator[float, LockProbe, tuple[float, float | None]]:
+        """Walk outwards from the centre, then bisect the edge: yields each value to
+        probe and receives its probe; returns (locked, unlocked or None)."""
+        locked_x, unlocked_x = centre, None
         s = step
         for _ in range(max_expand):
             x = locked_x + direction * s
             if not (lo_b <= x <= hi_b):
                 x = hi_b if direction > 0 else lo_b
-                if x == locked_x:
-                    return locked_x, None
-                if ev(x).locked:
-                    return x, None
-                return locked_x, x
-            if ev(x).locked:
+                if x != locked_x:
+                    if (yield x).locked:
+                        locked_x = x
+                    else:
+                        unlocked_x = x
+                break
+            if (yield x).locked:
                 locked_x = x
                 s *= 2.0
             else:
-                return locked_x, x
-        return locked_x, None
-
-    def bisect(locked_x: float, unlocked_x: float | None) -> tuple[float, float | None]:
+                unlocked_x = x
+                break
         if unlocked_x is None:
             return locked_x, None
         a, b = locked_x, unlocked_x
         while abs(b - a) > tolerance:
             mid = 0.5 * (a + b)
-            if ev(mid).locked:
+            if (yield mid).locked:
                 a = mid
             else:
                 b = mid
         return a, b
 
-    hi_locked, hi_unlocked = bisect(*walk(+1))
-    lo_locked, lo_unlocked = bisect(*walk(-1))
+    searches = [edge(+1), edge(-1)]
+    ends: list[tuple[float, float | None]] = [(centre, None), (centre, None)]
+    if probe_many is None:  # one edge after the other, one probe at a time
+        for k, search in enumerate(searches):
+            try:
+                x = next(search)
+                while True:
+                    x = search.send(ev(x))
+            except StopIteration as stop:
+                ends[k] = stop.value
+    else:  # both edges side by side, their next probes in one call
+        wanted: dict[int, float] = {}
+        for k, search in enumerate(searches):
+            try:
+                wanted[k] = next(search)
+            except StopIteration as stop:
+                ends[k] = stop.value
+        while wanted:
+            got = ev_many(list(wanted.values()))
+            for k in list(wanted):
+                try:
+                    wanted[k] = searches[k].send(got[float(wanted[k])])
+                except StopIteration as stop:
+                    ends[k] = stop.value
+                    del wanted[k]
+    (hi_locked, hi_unlocked), (lo_locked, lo_unlocked) = ends
     if n_interior > 0 and hi_locked > lo_locked:
-        for x in np.linspace(lo_locked, hi_locked, n_interior + 2)[1:-1]:
-            ev(float(x))
-    locked_pts = [p for p in points if p.locked and p.theta is not None]
+        ev_many([float(x) for x in np.linspace(lo_locked, hi_locked, n_interior + 2)[1:-1]])
+    # in order of delta: the fit does not depend on the order the probes were made in
+    locked_pts = sorted((p for p in points if p.locked and p.theta is not None),
+                        key=lambda p: p.delta)
     fit = None
     if len(locked_pts) >= 3:
         edges = (
@@ -401,6 +456,7 @@ def simulated_lock_range(
     n_interior: int = 5,
     simulate_options: dict[str, object] | None = None,
     on_probe: Callable[[LockProbe], None] | None = None,
+    threads: int | None = None,
 ) -> LockRange:
     """Locking range of a motor parameter found by full simulations (Section 7 model).
 
@@ -412,6 +468,13 @@ def simulated_lock_range(
     constant-V/f inverter would (:func:`vibrosync.machine.motors.with_supply_frequency`: the
     torque-speed curve shifts with the synchronous speed).  The search starts at the motor's current
     value; ``step`` defaults to 2e-4 of it and ``tolerance`` to step/32.
+
+    The probes of the two edges (and the interior points) run side by side in one call of
+    :func:`vibrosync.simulation.simulate_batch` on ``threads`` Numba threads (default: one
+    per core); its runs equal ``simulate``'s to the last bit, so the verdicts are those of
+    probing one value at a time (:func:`bracket_lock_range`).  Simulation options that
+    ``simulate_batch`` does not take (``backend="scipy"``, ``progress``) probe one value at
+    a time.
     """
     from vibrosync import simulation
 
@@ -446,10 +509,12 @@ def simulated_lock_range(
 
     from vibrosync.machine.motors import replace_motor_field
 
-    def probe(value: float) -> LockProbe:
-        trial = list(pair)
-        trial[i] = replace_motor_field(pair[i], attr, value, label=f"motor{i + 1}")
-        res = simulation.simulate(params, motors=tuple(trial), t_end=t_end, **opts)
+    def trial(value: float) -> tuple[object, ...]:
+        out = list(pair)
+        out[i] = replace_motor_field(pair[i], attr, value, label=f"motor{i + 1}")
+        return tuple(out)
+
+    def verdict(value: float, res: simulation.SimulationResult) -> LockProbe:
         if res.status != "ok":
             return LockProbe(value, False, error=f"{res.status}: {res.message}")
         # a bounded phase (locked or still settling, |drift| < DRIFT_TOL) counts as inside
@@ -457,6 +522,34 @@ def simulated_lock_range(
         lk = res.lock(t_end - window, t_end, drift_tol=simulation.DRIFT_TOL)
         return LockProbe(value, bool(lk.locked), lk.theta, float(lk.drift))
 
+    def probe(value: float) -> LockProbe:
+        return verdict(value, simulation.simulate(params, motors=trial(value), t_end=t_end,
+                                                  **opts))
+
+    def probe_many(values: list[float]) -> list[LockProbe]:
+        from vibrosync.simulation.batch import simulate_each
+
+        out = []
+        pairs = []
+        for v in values:  # a value that makes no motor fails alone
+            try:
+                pairs.append(trial(v))
+            except Exception as exc:  # noqa: BLE001 - recorded as the probe's error
+                pairs.append(exc)
+        good = [k for k, m in enumerate(pairs) if not isinstance(m, Exception)]
+        runs = simulate_each([params] * len(good), threads=threads,
+                             point_motors=[pairs[k] for k in good], t_end=t_end, **opts)
+        by_index = dict(zip(good, runs, strict=True))
+        for k, v in enumerate(values):
+            res = by_index.get(k, pairs[k])
+            if isinstance(res, Exception):
+                out.append(LockProbe(v, False, error=f"{type(res).__name__}: {res}"))
+            else:
+                out.append(verdict(v, res))
+        return out
+
+    batched = opts.get("backend", "compiled") == "compiled" and opts.get("progress") is None
     return bracket_lock_range(
-        probe, start, step, tolerance=tolerance, n_interior=n_interior, on_probe=on_probe
+        probe, start, step, tolerance=tolerance, n_interior=n_interior, on_probe=on_probe,
+        probe_many=probe_many if batched else None,
     )

@@ -33,8 +33,8 @@ from typing import Any
 from vibrosync.errors import ParameterError, SchedulerError, SweepError
 from vibrosync.sweep.tasks import ChunkResult, ChunkTask, failed_chunk, run_chunk
 
-__all__ = ["PARENT_POLL_S", "SCHEDULER_TIMEOUT", "Backend", "backend_for", "run_tasks",
-           "shutdown_pools"]
+__all__ = ["PARENT_POLL_S", "SCHEDULER_TIMEOUT", "Backend", "backend_for", "run_task",
+           "run_tasks", "shutdown_pools"]
 
 #: Seconds to wait for a Dask scheduler to answer before giving up (distributed's own
 #: default is 30 s; an address that answers at all answers within a second).
@@ -43,6 +43,17 @@ SCHEDULER_TIMEOUT = 5.0
 PARENT_POLL_S = 0.5
 
 _POOLS: dict[int, cf.ProcessPoolExecutor] = {}
+
+
+def run_task(task: ChunkTask, threads: int = 1) -> ChunkResult:
+    """Run one task where it lands: a quantity with a ``run_block(task, threads)`` method
+    (:class:`~vibrosync.sweep.SimulationPoint`: the block in one compiled call on
+    ``threads`` threads) takes the whole block, any other one runs point by point
+    (:func:`~vibrosync.sweep.tasks.run_chunk`)."""
+    block = getattr(task.fn, "run_block", None)
+    if block is not None:
+        return block(task, threads)
+    return run_chunk(task)
 
 
 def _watch_parent(parent_pid: int) -> None:
@@ -158,12 +169,13 @@ class Backend:
 
 
 class SerialBackend(Backend):
-    """Every task in the client process, at submission."""
+    """Every task in the client process, at submission (a block of simulations on every
+    core: :func:`run_task` with one thread per core)."""
 
     def submit(self, task: ChunkTask) -> Any:
         f: cf.Future[Any] = cf.Future()
         try:
-            f.set_result(run_chunk(task))
+            f.set_result(run_task(task, os.cpu_count() or 1))
         except BaseException as exc:  # noqa: BLE001 - delivered through the future
             f.set_exception(exc)
         return f
@@ -179,14 +191,14 @@ class ExecutorBackend(Backend):
 
     def submit(self, task: ChunkTask) -> Any:
         try:
-            return self.executor.submit(run_chunk, task)
+            return self.executor.submit(run_task, task)
         except cf.process.BrokenProcessPool as exc:
             if not self.broken():
                 raise SweepError(
                     f"the process pool is broken ({exc}); completed chunks are kept, run the "
                     "same sweep again to resume"
                 ) from exc
-            return self.executor.submit(run_chunk, task)
+            return self.executor.submit(run_task, task)
 
     def abort(self) -> None:
         """Stop a cached pool now (Ctrl-C): terminate its workers instead of waiting for
@@ -225,7 +237,7 @@ class DaskBackend(Backend):
 
     def submit(self, task: ChunkTask) -> Any:
         return self.client.submit(
-            run_chunk, task, key=f"vibrosync-chunk-{self.token}-{task.chunk}", pure=False
+            run_task, task, key=f"vibrosync-chunk-{self.token}-{task.chunk}", pure=False
         )
 
     def wait_first(self, futures: set[Any]) -> tuple[set[Any], set[Any]]:

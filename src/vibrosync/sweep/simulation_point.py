@@ -10,17 +10,33 @@ accepts the axes ``motor1.<field>`` and ``motor2.<field>`` (any init field of th
 dataclasses of :mod:`vibrosync.machine.motors`, e.g. ``motor2.f_supply``, changed at
 constant V/f).  The simulator is imported when a point first runs, so a sweep that only
 builds its quantity stays fast.
+
+A sweep task (a block of points) runs through :meth:`SimulationPoint.run_block`: every
+point of the block in ONE call of :func:`vibrosync.simulation.simulate_batch` (one thread
+in a pool or Dask worker process, every core in the client with the serial executor),
+whose runs equal ``simulate``'s to the last bit, so a block gives the numbers of the
+per-point path (``SimulationPoint(options)(params)``); a point that cannot be set up or
+whose outputs fail is recorded with its error, as :func:`vibrosync.sweep.tasks.run_chunk`
+records it, and the other points still run.
 """
 
 from __future__ import annotations
 
+import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 import numpy as np
 
-from vibrosync.sweep.tasks import as_number
+from vibrosync.sweep.tasks import (
+    MAX_MESSAGE,
+    ChunkResult,
+    ChunkTask,
+    as_number,
+    normalize,
+    run_chunk,
+)
 from vibrosync.theory.params import ParameterError, Params
 
 __all__ = ["SimulationPoint"]
@@ -110,6 +126,57 @@ class SimulationPoint:
                    if k not in ("motor_kind", "motor_overrides")}
         options["motors"] = self._motors(params, extra or {})
         return simulate(params, **options)
+
+    def run_block(self, task: ChunkTask, threads: int = 1) -> ChunkResult:
+        """Every point of one sweep task in one :func:`simulate_batch` call on ``threads``
+        Numba threads (see the module docstring).  A subclass that changes ``__call__``
+        (what a point computes) runs point by point instead."""
+        if (type(self).__call__ is not SimulationPoint.__call__
+                or self.options.get("backend", "compiled") != "compiled"
+                or self.options.get("progress") is not None):
+            return run_chunk(task)
+        from vibrosync.simulation.batch import simulate_each
+
+        t0 = time.perf_counter()
+        n = task.n
+        errors: dict[int, str] = {}
+        points, motors, where = [], [], []
+        for i in range(n):
+            try:
+                changes = {k: float(v[i]) for k, v in task.fields.items()}
+                params = task.base.replace(**changes) if changes else task.base
+                motors.append(self._motors(params, {k: float(v[i])
+                                                    for k, v in task.extra.items()}))
+                points.append(params)
+                where.append(i)
+            except Exception as exc:  # noqa: BLE001 - a failed point is data, not a crash
+                errors[i] = f"{type(exc).__name__}: {exc}"
+        options = {k: v for k, v in self.options.items()
+                   if k not in ("motor_kind", "motor_overrides", "motors")}
+        try:
+            runs = simulate_each(points, threads=threads, point_motors=motors, **options)
+        except Exception as exc:  # noqa: BLE001 - options every point shares are wrong
+            runs = [exc] * len(points)
+        columns: dict[str, np.ndarray] = {}
+        status, message = ["error"] * n, [""] * n
+        for i, run in zip(where, runs, strict=True):
+            try:
+                if isinstance(run, Exception):
+                    raise run
+                values, status[i], msg = normalize(self.outputs(run))
+                message[i] = msg[:MAX_MESSAGE]
+            except Exception as exc:  # noqa: BLE001 - a failed point is data, not a crash
+                errors[i] = f"{type(exc).__name__}: {exc}"
+                continue
+            for key, value in values.items():
+                col = columns.get(key)
+                if col is None:
+                    col = columns[key] = np.full(n, np.nan)
+                col[i] = value
+        for i, msg in errors.items():
+            status[i], message[i] = "error", msg[:MAX_MESSAGE]
+        wall = np.full(n, (time.perf_counter() - t0) / max(n, 1))
+        return ChunkResult(task.chunk, columns, status, message, wall)
 
     def outputs(self, result: Any) -> dict[str, Any]:
         """The numbers a sweep stores for one run (see the class docstring)."""
