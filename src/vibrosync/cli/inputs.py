@@ -139,7 +139,7 @@ def check_physical(params: Params) -> list[str]:
     independent, as the paper's Fig. 6-7 do (rl up to 6), while the simulator refuses
     such a set.  Returns the warnings.
     """
-    from vibrosync.machine.dynamics import check_mechanics
+    from vibrosync.machine.layout import check_mechanics
 
     try:
         check_mechanics(params)

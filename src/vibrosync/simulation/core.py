@@ -38,29 +38,67 @@ def _positive(name: str, value: Any, unit: str) -> float:
     return v
 
 
-#: Operating speeds of recent (machine, motors) pairs: the closed-form balance of
-#: :func:`operating_speeds` (about 4 ms, a tenth of a 40 s run) is a pure function of the
-#: frozen parameter and motor values, and repeated runs of one machine are common
-#: (kicks, tolerance studies, repeated commands).
+#: Results of recent set-up steps, each a pure function of frozen parameter and motor
+#: values: the default motors sized to a point (:func:`resolve_motors` with None or a
+#: name: closed-form loads at several speeds), their operating speeds (the closed-form
+#: balance of :func:`operating_speeds`, about 4 ms), the steady initial state
+#: (:func:`linear_steady_state`) and the fastest mode of the chains (eigenvalues).
+#: Together a few ms per point, up to a quarter of a batched 40 s run; repeated runs of
+#: one machine are common (kicks, tolerance studies, repeated commands and batches).
+_CACHE_SIZE = 64
+_MOTORS_CACHE: dict[Any, tuple[Any, Any]] = {}
 _SPEEDS_CACHE: dict[Any, tuple[float, float]] = {}
-_SPEEDS_CACHE_SIZE = 64
+_STEADY_CACHE: dict[Any, np.ndarray] = {}
+_MODE_CACHE: dict[Any, tuple[float, str]] = {}
+
+
+def _remembered(cache: dict[Any, Any], key: Callable[[], Any], compute: Callable[[], Any]) -> Any:
+    """``compute()``, remembered in ``cache`` under ``key()`` (not when unhashable: a
+    motor model that is not a frozen dataclass)."""
+    try:
+        k = key()
+        value = cache.get(k)
+    except TypeError:
+        return compute()
+    if value is None:
+        value = compute()
+        if len(cache) >= _CACHE_SIZE:
+            cache.clear()
+        cache[k] = value
+    return value
+
+
+def _params_key(params: Params) -> tuple[Any, ...]:
+    return tuple(getattr(params, f.name) for f in dataclasses.fields(params))
+
+
+def _motors_key(motors: tuple[Any, Any]) -> tuple[Any, ...]:
+    return tuple((type(m), m) for m in motors)
 
 
 def _operating_speeds(params: Params, motors: tuple[Any, Any]) -> tuple[float, float]:
     """``operating_speeds(params, motors, overloaded="nominal")``, remembered."""
-    try:
-        key = (tuple(getattr(params, f.name) for f in dataclasses.fields(params)),
-               tuple((type(m), m) for m in motors))
-        hash(key)
-    except TypeError:  # a motor model that is not a frozen dataclass: no cache
-        return operating_speeds(params, motors, overloaded="nominal")
-    speeds = _SPEEDS_CACHE.get(key)
-    if speeds is None:
-        speeds = operating_speeds(params, motors, overloaded="nominal")
-        if len(_SPEEDS_CACHE) >= _SPEEDS_CACHE_SIZE:
-            _SPEEDS_CACHE.clear()
-        _SPEEDS_CACHE[key] = speeds
-    return speeds
+    return _remembered(_SPEEDS_CACHE, lambda: (_params_key(params), _motors_key(motors)),
+                       lambda: operating_speeds(params, motors, overloaded="nominal"))
+
+
+def _resolve_motors(params: Params, motors: Any) -> tuple[Any, Any]:
+    """``resolve_motors(params, motors)``, the default motors (None or a name) remembered."""
+    if motors is not None and not isinstance(motors, str):
+        return resolve_motors(params, motors)
+    return _remembered(_MOTORS_CACHE, lambda: (_params_key(params), motors),
+                       lambda: resolve_motors(params, motors))
+
+
+def _steady_state(params: Params, speeds: tuple[float, float], mount: Mount) -> np.ndarray:
+    """``linear_steady_state(params, speeds, mount=mount)``, remembered (read-only)."""
+    def compute() -> np.ndarray:
+        y = np.array(linear_steady_state(params, speeds, mount=mount), dtype=float)
+        y.setflags(write=False)
+        return y
+
+    return _remembered(_STEADY_CACHE, lambda: (_params_key(params), tuple(speeds), mount),
+                       compute)
 
 
 def _initial_state(
@@ -83,7 +121,7 @@ def _initial_state(
             if mode == "spin":
                 y[14], y[15] = speeds
             else:
-                y[:N_MECH] = linear_steady_state(params, speeds, mount=mount)
+                y[:N_MECH] = _steady_state(params, speeds, mount)
         arr = y[:N_MECH].copy()
     else:
         arr = np.asarray(initial_state, dtype=float).ravel()
@@ -162,7 +200,8 @@ def _check_budget(params: Params, t_end: float, rtol: float, atol: float) -> Non
             raise ParameterError(
                 f"{name} = {value!r}: must be in [{lo:g}, {hi:g}] (unit: 1)", field_name=name
             )
-    lam, where = _fastest_mode(params)
+    lam, where = _remembered(_MODE_CACHE, lambda: _params_key(params),
+                             lambda: _fastest_mode(params))
     steps = t_end * lam / DOP853_STABILITY
     if steps > MAX_STEPS:
         names = {"x": ("M1", "kx1", "fx1"), "y": ("M1", "ky1", "fy1"),
@@ -339,7 +378,7 @@ def _prepare(params: Params, *, motors: Any, t_end: float, events: Sequence[Kick
             raise ParameterError(f"events: {ev!r} is not a Kick")
         if ev.t >= t_end:
             raise ParameterError(f"Kick.t = {ev.t!r}: must be < t_end = {t_end!r} (unit: s)")
-    pair = resolve_motors(params, motors)
+    pair = _resolve_motors(params, motors)
     n_states = [int(m.n_states) for m in pair]
     n = N_MECH + sum(n_states)
     if allocate:
@@ -384,23 +423,30 @@ def _finish(run: _Run, status: str, t_fail: float | None, k_out: int, stats: Any
 
 
 def _dataset(params, pair, n_states, t, arr) -> xr.Dataset:
+    """The samples as a Dataset.  The variables are built from NumPy arrays directly
+    (``fastpath``): xarray's check of other array types imports ``dask.array`` when
+    dask is installed, a third of a second at the first run of a process."""
     n = N_MECH + sum(n_states)
     units = {"x1": "m", "y1": "m", "psi1": "rad", "x2": "m", "y2": "m", "psi2": "rad",
              "phi1": "rad", "phi2": "rad"}
+
+    def var(dims: Any, values: np.ndarray, attrs: dict[str, str]) -> xr.Variable:
+        return xr.Variable(dims, np.asarray(values, dtype=float), attrs, fastpath=True)
+
     data: dict[str, Any] = {}
     for j, name in enumerate(STATE_NAMES):
         base = name[1:] if j >= 8 else name
         u = units[base] + ("/s" if j >= 8 else "")
-        data[name] = ("t", arr[:, j], {"units": u})
-    data["Te1"] = ("t", arr[:, n], {"units": "N*m", "long_name": "torque on EB1"})
-    data["Te2"] = ("t", arr[:, n + 1], {"units": "N*m", "long_name": "torque on EB2"})
+        data[name] = var("t", arr[:, j], {"units": u})
+    data["Te1"] = var("t", arr[:, n], {"units": "N*m", "long_name": "torque on EB1"})
+    data["Te2"] = var("t", arr[:, n + 1], {"units": "N*m", "long_name": "torque on EB2"})
     theta = params.n * arr[:, 6] - arr[:, 7]
-    data["theta"] = ("t", theta, {"units": "rad", "long_name": "n phi1 - phi2 (continuous)"})
+    data["theta"] = var("t", theta, {"units": "rad", "long_name": "n phi1 - phi2 (continuous)"})
     k = N_MECH
     for i in range(len(pair)):
         if n_states[i]:
             dims = ("t", f"motor{i + 1}_state")
-            data[f"motor{i + 1}_states"] = (dims, arr[:, k:k + n_states[i]])
+            data[f"motor{i + 1}_states"] = var(dims, arr[:, k:k + n_states[i]], {})
             k += n_states[i]
-    ds = xr.Dataset(data, coords={"t": ("t", t, {"units": "s"})})
+    ds = xr.Dataset(data, coords={"t": var("t", t, {"units": "s"})})
     return ds

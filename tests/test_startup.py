@@ -1,0 +1,70 @@
+"""Start-up (issue 12, item 4): ``import vibrosync`` and the CLI load only what a command
+needs.  Each check runs a fresh interpreter and looks at *which* modules it imported,
+never at how long it took (benchmarks/bench_startup.py measures the time)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+HEAVY = ("numba", "scipy", "xarray", "pandas", "matplotlib", "dask", "distributed", "panel",
+         "bokeh", "zarr", "sympy")
+
+_PROBE = """
+import json, sys
+{body}
+print(json.dumps(sorted(m for m in {heavy!r} if m in sys.modules)))
+"""
+
+_CLI = """
+from vibrosync.cli import main
+sys.argv = ["vibrosync", *{args!r}]
+try:
+    main()
+except SystemExit as exc:
+    assert not exc.code, exc.code
+"""
+
+
+def _heavy_after(body: str) -> set[str]:
+    code = _PROBE.format(body=body, heavy=HEAVY + ("dask.array", "scipy.optimize"))
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    return set(json.loads(out.stdout.strip().splitlines()[-1]))
+
+
+def test_import_vibrosync_loads_nothing_heavy():
+    assert _heavy_after("import vibrosync") == set()
+
+
+def test_every_public_name_imports_by_name():
+    import vibrosync
+
+    for name in vibrosync.__all__:
+        exec(f"from vibrosync import {name}", {})  # noqa: S102 - the names of __all__
+
+
+@pytest.mark.parametrize("args", [
+    ["--help"],
+    ["params", "--preset", "fig9", "--json"],
+    ["sync", "--preset", "fig8", "--json"],
+    ["modes", "--preset", "fig8", "--json"],
+    ["simulate", "--help"],
+    ["sweep", "--help"],
+    ["lock-range", "--help"],
+])
+def test_closed_form_commands_and_help_load_nothing_heavy(args):
+    assert _heavy_after(_CLI.format(args=args)) == set()
+
+
+def test_simulate_command_loads_the_simulator_only():
+    got = _heavy_after(_CLI.format(args=["simulate", "--preset", "fig8", "--t-end", "0.05",
+                                         "--json"]))
+    assert {"numba", "xarray"} <= got  # the compiled stepper and the result's Dataset
+    # no plotting, no distributed computing, no web app; xarray's check for dask arrays
+    # is not run on the simulator's own NumPy samples
+    assert not got & {"matplotlib", "dask.array", "distributed", "panel", "bokeh", "zarr",
+                      "sympy"}
