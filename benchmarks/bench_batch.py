@@ -64,6 +64,10 @@ def main() -> None:
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--method", default="auto")
+    ap.add_argument("--sample-dt", type=float, default=1e-3)
+    ap.add_argument("--breakdown", action="store_true",
+                    help="also 2 threads with Numba's static schedule (equal contiguous "
+                         "shares) and with 10 ms sampling, to split the per-run cost")
     ap.add_argument("--dask", action="store_true")
     ap.add_argument("--sweep", action="store_true",
                     help="also the sweep of today (SimulationPoint, a pool of 2 processes)")
@@ -78,7 +82,8 @@ def main() -> None:
     base = preset("fig8")
     points = [base.replace(kpsi1=float(k)) for k in np.linspace(3e4, 7e4, args.points)]
     events = (S.paper_kick(),) if args.t_end > 20.0 else ()
-    options = dict(t_end=args.t_end, events=events, method=args.method)
+    options = dict(t_end=args.t_end, events=events, method=args.method,
+                   sample_dt=args.sample_dt)
     N = len(points)
     print(f"{N} runs of fig8, {args.t_end:g} s, kpsi1 3e4..7e4, default Kloss motors, "
           f"method {args.method!r}; Numba threads available: {numba.config.NUMBA_NUM_THREADS}")
@@ -90,40 +95,54 @@ def main() -> None:
         for p in points:
             _prepare(p, motors=None, t_end=args.t_end, events=events, initial_state=None,
                      rtol=1e-8, atol=1e-10, backend="compiled", method=args.method,
-                     exact_rotation=True, mount="paper", sample_dt=1e-3, max_step=np.inf,
-                     allocate=False)
+                     exact_rotation=True, mount="paper", sample_dt=args.sample_dt,
+                     max_step=np.inf, allocate=False)
     t_setup, _ = _median_call(setup, 1)
     print(f"set-up (sizing, steady start) : {t_setup / N * 1e3:6.2f} ms per point (serial "
-          "Python; the operating speeds are remembered per point after the first call)")
+          "Python, first call; the default motors and the operating speeds of a point are "
+          "remembered after it)")
 
     # a full-size call first: the first touch of the sample arrays (370 MB for 64 runs of
     # 40 s) costs seconds on this virtual machine, once per process; then the thread
     # counts alternate, so that load from other processes hits them alike
+    from vibrosync.simulation import batch as B
+
     thread_counts = [int(x) for x in args.threads.split(",")]
     S.simulate_batch(points, threads=max(thread_counts), **options)
-    times = {th: ([], []) for th in thread_counts}
+    # (label, threads, parallel chunk size, sample_dt)
+    configs = [(f"{th} thread(s)", th, B.PARALLEL_CHUNKSIZE, args.sample_dt)
+               for th in thread_counts]
+    if args.breakdown:
+        th = max(thread_counts)
+        configs += [(f"{th} threads, static schedule", th, 0, args.sample_dt),
+                    (f"{th} threads, 10 ms sampling", th, B.PARALLEL_CHUNKSIZE, 0.01)]
+    default_chunk = B.PARALLEL_CHUNKSIZE
+    times = {c[0]: ([], []) for c in configs}
     for _ in range(args.repeat):
-        for th in thread_counts:
+        for label, th, chunk, dt in configs:
+            B.PARALLEL_CHUNKSIZE = chunk
             tic = time.perf_counter()
-            runs = S.simulate_batch(points, threads=th, **options)
-            times[th][0].append(time.perf_counter() - tic)
-            times[th][1].append(sum(r.stats.wall_s for r in runs))
+            runs = S.simulate_batch(points, threads=th, **dict(options, sample_dt=dt))
+            times[label][0].append(time.perf_counter() - tic)
+            times[label][1].append(sum(r.stats.wall_s for r in runs))
             del runs
+    B.PARALLEL_CHUNKSIZE = default_chunk
     runs = S.simulate_batch(points, **options)
     st = [r.status for r in runs]
     steps = statistics.median(r.stats.n_steps for r in runs)
     results = {}
-    for th in thread_counts:
-        wall, integ = statistics.median(times[th][0]), statistics.median(times[th][1])
-        results[th] = (wall, integ)
-        print(f"simulate_batch, {th} thread(s)  : {wall / N * 1e3:6.2f} ms per run "
+    for label, *_ in configs:
+        wall, integ = statistics.median(times[label][0]), statistics.median(times[label][1])
+        results[label] = (wall, integ)
+        print(f"simulate_batch, {label:29s}: {wall / N * 1e3:6.2f} ms per run "
               f"(integration {integ / N * 1e3:6.2f} ms per run; median {steps:.0f} steps; "
               f"{st.count('ok')}/{N} ok)  issue: {ISSUE_SWEEP_MS} ms (sweep, 2 processes), "
               f"C {ISSUE_C_MS} ms, target {TARGET_MS} ms -> "
               f"{ISSUE_SWEEP_MS / (wall / N * 1e3):.2f}x the issue's sweep")
-    if 1 in results and 2 in results:
-        print(f"speed-up 2 threads / 1 thread : call {results[1][0] / results[2][0]:.2f}x, "
-              f"integration {results[1][1] / results[2][1]:.2f}x")
+    one, two = "1 thread(s)", "2 thread(s)"
+    if one in results and two in results:
+        print(f"speed-up 2 threads / 1 thread : call {results[one][0] / results[two][0]:.2f}x, "
+              f"integration {results[one][1] / results[two][1]:.2f}x")
 
     del runs
     loop, runs = _median_call(lambda: [S.simulate(p, **options) for p in points], 1)
@@ -151,16 +170,18 @@ def main() -> None:
         for workers in (1, 2):
             with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                               dashboard_address=None) as cluster, Client(cluster) as client:
-                warm = client.map(_chunk_task, [points[:1]] * workers,
-                                  [dict(options, t_end=0.01, events=())] * workers,
-                                  pure=False)
-                client.gather(warm)
+                # every worker loads the compiled code before the timed run (client.run:
+                # on each worker; mapped warm-up tasks may all land on one worker)
+                tic = time.perf_counter()
+                client.run(_chunk_task, points[:1], dict(options, t_end=0.01, events=()))
+                warm = time.perf_counter() - tic
                 tic = time.perf_counter()
                 futs = client.map(_chunk_task, chunks, [options] * len(chunks), pure=False)
                 client.gather(futs)
                 per[workers] = time.perf_counter() - tic
             print(f"Dask LocalCluster, {workers} worker(s): {per[workers] / N * 1e3:6.2f} ms "
-                  "per run (chunks of 8, summaries included)")
+                  f"per run (chunks of 8, summaries included; warm-up of the workers, "
+                  f"not timed: {warm:.2f} s)")
         print(f"Dask speed-up 2 / 1 workers   : {per[1] / per[2]:.2f}x")
 
 

@@ -49,7 +49,14 @@ from vibrosync.simulation.events import _apply_kick
 from vibrosync.simulation.result import SimulationResult
 from vibrosync.theory.params import Params
 
-__all__ = ["simulate_batch", "simulate_each", "points_of"]
+__all__ = ["simulate_batch", "simulate_each", "points_of", "PARALLEL_CHUNKSIZE"]
+
+#: Runs handed to a thread at a time (Numba's parallel chunk size): 1 = each thread takes
+#: the next run when it finishes one (dynamic scheduling), so that runs of unequal cost (a
+#: run that stalls early, kpsi1 from 3e4 to 7e4: 9 % more right-hand sides in the upper
+#: half) do not leave a thread idle at the end; 0 = Numba's default, equal contiguous
+#: shares (benchmarks/bench_batch.py compares the two).
+PARALLEL_CHUNKSIZE = 1
 
 
 def points_of(points: Any) -> list[Params]:
@@ -145,14 +152,17 @@ def simulate_each(
     for k, run in runs.items():
         groups.setdefault(run.y0.size, []).append(k)
     old_threads = numba.get_num_threads()
+    old_chunk = numba.get_parallel_chunksize()
     try:
         if threads is not None:
             numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+        numba.set_parallel_chunksize(PARALLEL_CHUNKSIZE)
         for idx in groups.values():
             group = [runs[k] for k in idx]
             for k, res in zip(idx, _integrate_group(group, integrate_many), strict=True):
                 results[k] = res
     finally:
+        numba.set_parallel_chunksize(old_chunk)
         numba.set_num_threads(old_threads)
     return results  # type: ignore[return-value]
 
