@@ -31,44 +31,17 @@ import math
 import numba
 import numpy as np
 
-from vibrosync.machine.layout import (
-    N_PACKED,
-    P_A1,
-    P_EXACT,
-    P_F1,
-    P_FPSI1,
-    P_FPSI2,
-    P_FX1,
-    P_FX2,
-    P_FY1,
-    P_FY2,
-    P_G,
-    P_J1,
-    P_J2,
-    P_JO1,
-    P_KPSI1,
-    P_KPSI2,
-    P_KX1,
-    P_KX2,
-    P_KY1,
-    P_KY2,
-    P_M1,
-    P_M2,
-    P_MO1,
-    P_R,
-    P_S1X,
-    P_S1Y,
-)
+from vibrosync.machine import layout as L
 from vibrosync.machine.trig import fma, sincos
 
 __all__ = ["fast_rhs", "pack_fast", "N_FAST"]
 
 # The packed vector: the reference layout (vibrosync.machine.layout) first, then:
-Q_INV_M1 = N_PACKED
-Q_INV_J1 = N_PACKED + 1
-Q_INV_JO1 = N_PACKED + 2  # and + 3 for rotor 2
-Q_WGT1 = N_PACKED + 4  # mo_i g r, and + 5 for rotor 2
-Q_MOTOR1 = N_PACKED + 6  # motor blocks of MOTOR_BLOCK numbers: kind, n_states, offset, data
+Q_INV_M1 = L.N_PACKED
+Q_INV_J1 = L.N_PACKED + 1
+Q_INV_JO1 = L.N_PACKED + 2  # and + 3 for rotor 2
+Q_WGT1 = L.N_PACKED + 4  # mo_i g r, and + 5 for rotor 2
+Q_MOTOR1 = L.N_PACKED + 6  # motor blocks of MOTOR_BLOCK numbers: kind, n_states, offset, data
 MOTOR_BLOCK = 16
 Q_MOTOR2 = Q_MOTOR1 + MOTOR_BLOCK
 #: Length of :func:`pack_fast`'s vector.
@@ -84,13 +57,13 @@ def pack_fast(P: np.ndarray, kinds: np.ndarray, mp1: np.ndarray, mp2: np.ndarray
     """
     P = np.asarray(P, dtype=np.float64)
     Q = np.zeros(N_FAST)
-    Q[:N_PACKED] = P
-    Q[Q_INV_M1] = 1.0 / P[P_M1]
-    Q[Q_INV_J1] = 1.0 / P[P_J1]
-    Q[Q_INV_JO1] = 1.0 / P[P_JO1]
-    Q[Q_INV_JO1 + 1] = 1.0 / P[P_JO1 + 1]
+    Q[:L.N_PACKED] = P
+    Q[Q_INV_M1] = 1.0 / P[L.P_M1]
+    Q[Q_INV_J1] = 1.0 / P[L.P_J1]
+    Q[Q_INV_JO1] = 1.0 / P[L.P_JO1]
+    Q[Q_INV_JO1 + 1] = 1.0 / P[L.P_JO1 + 1]
     for i in range(2):
-        Q[Q_WGT1 + i] = P[P_MO1 + i] * P[P_G] * P[P_R]
+        Q[Q_WGT1 + i] = P[L.P_MO1 + i] * P[L.P_G] * P[L.P_R]
     offset = 16
     for i, mp in enumerate((mp1, mp2)):
         kind, n_states = int(kinds[i]), int(kinds[2 + i])
@@ -120,10 +93,10 @@ def _rotor(Q, i, sph, cph, dph, spsi, cpsi, vx2, vy2, w2, exact):  # pragma: no 
         sa = sph
         ca = cph
         dal = dph
-    a = Q[P_A1 + i]
+    a = Q[L.P_A1 + i]
     wgt = Q[Q_WGT1 + i]
-    sx = Q[P_S1X + 2 * i]
-    sy = Q[P_S1Y + 2 * i]
+    sx = Q[L.P_S1X + 2 * i]
+    sy = Q[L.P_S1Y + 2 * i]
     sig = fma(sx, sph, sy * cph)
     dsig = fma(sx, cph, -sy * sph)
     adp = a * dal * (w2 - dph)
@@ -136,9 +109,9 @@ def _rotor(Q, i, sph, cph, dph, spsi, cpsi, vx2, vy2, w2, exact):  # pragma: no 
         avn = a * fma(vx2, sa, vy2 * ca)
         dFp = fma(-avn, dph, dFp)
         cphi = fma(-avn, w2, -ad * w2 * w2)
-    Fphi = fma(-Q[P_F1 + i], dph, fma(wgt, sa, -cphi))
+    Fphi = fma(-Q[L.P_F1 + i], dph, fma(wgt, sa, -cphi))
     return (-adp * sa, -adp * ca, dFp, -a * ca, a * sa, 2.0 * a * sig, a * ca, -a * sa,
-            -a * (sig + Q[P_R]), Fphi)
+            -a * (sig + Q[L.P_R]), Fphi)
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
@@ -174,6 +147,21 @@ def _motor(Q, base, omega, y, dy):  # pragma: no cover - compiled
     return 0.0
 
 
+@numba.njit(cache=True, nogil=True, inline="always")
+def _schur(c, F, inv, S11, S22, S33, S12, S13, S23, Fx, Fy, Fp):  # pragma: no cover - compiled
+    """Eliminate one rotor (c from :func:`_rotor`, its generalized force F, 1/Jo) from the
+    4 x 4 block of the IB and that rotor: the updated IB matrix and forces."""
+    b0 = c[6]
+    b1 = c[7]
+    b2 = c[8]
+    f = F * inv
+    u0 = -b0 * inv
+    u1 = -b1 * inv
+    return (fma(u0, b0, S11), fma(u1, b1, S22), fma(-b2 * inv, b2, S33), fma(u0, b1, S12),
+            fma(u0, b2, S13), fma(u1, b2, S23), fma(-b0, f, Fx), fma(-b1, f, Fy),
+            fma(-b2, f, Fp))
+
+
 @numba.njit(cache=True, nogil=True, _nrt=False)
 def fast_rhs(t, y, Q, dy, te):  # pragma: no cover - compiled
     """d(state)/dt of the machine (the reference's equations); Q = :func:`pack_fast`.
@@ -205,17 +193,17 @@ def fast_rhs(t, y, Q, dy, te):  # pragma: no cover - compiled
     dvy = vy1 - vy2
     dx = x1 - x2
     dyy = yy1 - yy2
-    tq1 = fma(-Q[P_FPSI1], w1 - w2, -Q[P_KPSI1] * (p1 - p2))
-    ax1 = fma(-Q[P_FX1], dvx, -Q[P_KX1] * dx) * Q[Q_INV_M1]
-    ay1 = fma(-Q[P_FY1], dvy, -Q[P_KY1] * dyy) * Q[Q_INV_M1]
+    tq1 = fma(-Q[L.P_FPSI1], w1 - w2, -Q[L.P_KPSI1] * (p1 - p2))
+    ax1 = fma(-Q[L.P_FX1], dvx, -Q[L.P_KX1] * dx) * Q[Q_INV_M1]
+    ay1 = fma(-Q[L.P_FY1], dvy, -Q[L.P_KY1] * dyy) * Q[Q_INV_M1]
     ap1 = tq1 * Q[Q_INV_J1]
 
     # IB springs and dampers
-    Fx = fma(Q[P_KX1], dx, fma(-Q[P_KX2], x2, fma(Q[P_FX1], dvx, -Q[P_FX2] * vx2)))
-    Fy = fma(Q[P_KY1], dyy, fma(-Q[P_KY2], yy2, fma(Q[P_FY1], dvy, -Q[P_FY2] * vy2)))
-    Fp = fma(-Q[P_KPSI2], p2, fma(-Q[P_FPSI2], w2, -tq1))
+    Fx = fma(Q[L.P_KX1], dx, fma(-Q[L.P_KX2], x2, fma(Q[L.P_FX1], dvx, -Q[L.P_FX2] * vx2)))
+    Fy = fma(Q[L.P_KY1], dyy, fma(-Q[L.P_KY2], yy2, fma(Q[L.P_FY1], dvy, -Q[L.P_FY2] * vy2)))
+    Fp = fma(-Q[L.P_KPSI2], p2, fma(-Q[L.P_FPSI2], w2, -tq1))
 
-    exact = Q[P_EXACT] != 0.0
+    exact = Q[L.P_EXACT] != 0.0
     if exact:
         spsi, cpsi = sincos(p2)
     else:
@@ -228,12 +216,12 @@ def fast_rhs(t, y, Q, dy, te):  # pragma: no cover - compiled
     Fx += c1[0] + c2[0]
     Fy += c1[1] + c2[1]
     Fp += c1[2] + c2[2]
-    S11 = Q[P_M2]
-    S22 = Q[P_M2]
+    S11 = Q[L.P_M2]
+    S22 = Q[L.P_M2]
     S12 = 0.0
     S13 = c1[3] + c2[3]
     S23 = c1[4] + c2[4]
-    S33 = Q[P_J2] + c1[5] + c2[5]
+    S33 = Q[L.P_J2] + c1[5] + c2[5]
 
     T1 = _motor(Q, Q_MOTOR1, dph1, y, dy)
     T2 = _motor(Q, Q_MOTOR2, dph2, y, dy)
@@ -244,39 +232,11 @@ def fast_rhs(t, y, Q, dy, te):  # pragma: no cover - compiled
 
     # Schur complement onto the IB block (rotors that are not ideal drives)
     if not ideal1:
-        inv = Q[Q_INV_JO1]
-        b0 = c1[6]
-        b1 = c1[7]
-        b2 = c1[8]
-        f = F1 * inv
-        u0 = -b0 * inv
-        u1 = -b1 * inv
-        S11 = fma(u0, b0, S11)
-        S22 = fma(u1, b1, S22)
-        S33 = fma(-b2 * inv, b2, S33)
-        S12 = fma(u0, b1, S12)
-        S13 = fma(u0, b2, S13)
-        S23 = fma(u1, b2, S23)
-        Fx = fma(-b0, f, Fx)
-        Fy = fma(-b1, f, Fy)
-        Fp = fma(-b2, f, Fp)
+        S11, S22, S33, S12, S13, S23, Fx, Fy, Fp = _schur(
+            c1, F1, Q[Q_INV_JO1], S11, S22, S33, S12, S13, S23, Fx, Fy, Fp)
     if not ideal2:
-        inv = Q[Q_INV_JO1 + 1]
-        b0 = c2[6]
-        b1 = c2[7]
-        b2 = c2[8]
-        f = F2 * inv
-        u0 = -b0 * inv
-        u1 = -b1 * inv
-        S11 = fma(u0, b0, S11)
-        S22 = fma(u1, b1, S22)
-        S33 = fma(-b2 * inv, b2, S33)
-        S12 = fma(u0, b1, S12)
-        S13 = fma(u0, b2, S13)
-        S23 = fma(u1, b2, S23)
-        Fx = fma(-b0, f, Fx)
-        Fy = fma(-b1, f, Fy)
-        Fp = fma(-b2, f, Fp)
+        S11, S22, S33, S12, S13, S23, Fx, Fy, Fp = _schur(
+            c2, F2, Q[Q_INV_JO1 + 1], S11, S22, S33, S12, S13, S23, Fx, Fy, Fp)
     # the symmetric positive definite 3 x 3 system by cofactors (det <= 0 yields NaN)
     C11 = fma(S22, S33, -S23 * S23)
     C12 = fma(S13, S23, -S12 * S33)

@@ -12,34 +12,7 @@ import math
 
 import numba
 
-from vibrosync.machine.layout import (
-    P_A1,
-    P_EXACT,
-    P_F1,
-    P_FPSI1,
-    P_FPSI2,
-    P_FX1,
-    P_FX2,
-    P_FY1,
-    P_FY2,
-    P_G,
-    P_J1,
-    P_J2,
-    P_JO1,
-    P_JO2,
-    P_KPSI1,
-    P_KPSI2,
-    P_KX1,
-    P_KX2,
-    P_KY1,
-    P_KY2,
-    P_M1,
-    P_M2,
-    P_MO1,
-    P_R,
-    P_S1X,
-    P_S1Y,
-)
+from vibrosync.machine import layout as L
 from vibrosync.machine.motor_kernels import motor_derivs, motor_torque
 
 __all__ = ["machine_rhs", "motor_torques"]
@@ -66,7 +39,7 @@ def _rotor(P, i, sph, cph, dph, spsi, cpsi, vx2, vy2, w2):  # pragma: no cover -
     Returns (dFx, dFy, dFpsi, dA13, dA23, dA33, b0, b1, b2, Fphi) with Fphi the rotor's
     generalized force without the motor torque.
     """
-    exact = P[P_EXACT] != 0.0
+    exact = P[L.P_EXACT] != 0.0
     if exact:
         sa = sph * cpsi - cph * spsi
         ca = cph * cpsi + sph * spsi
@@ -75,11 +48,11 @@ def _rotor(P, i, sph, cph, dph, spsi, cpsi, vx2, vy2, w2):  # pragma: no cover -
         sa = sph
         ca = cph
         dal = dph
-    a = P[P_A1 + i]
-    r = P[P_R]
-    sx = P[P_S1X + 2 * i]
-    sy = P[P_S1Y + 2 * i]
-    wgt = P[P_MO1 + i] * P[P_G] * r  # mo_i g r
+    a = P[L.P_A1 + i]
+    r = P[L.P_R]
+    sx = P[L.P_S1X + 2 * i]
+    sy = P[L.P_S1Y + 2 * i]
+    wgt = P[L.P_MO1 + i] * P[L.P_G] * r  # mo_i g r
     wx = -ca
     wy = sa
     nx = sa
@@ -97,7 +70,7 @@ def _rotor(P, i, sph, cph, dph, spsi, cpsi, vx2, vy2, w2):  # pragma: no cover -
     else:
         dFp -= a * vn * dph
         cphi = -a * vn * w2 - a * dsig * w2 * w2
-    Fphi = -P[P_F1 + i] * dph + wgt * sa - cphi
+    Fphi = -P[L.P_F1 + i] * dph + wgt * sa - cphi
     return dFx, dFy, dFp, a * wx, a * wy, 2.0 * a * sig, -a * wx, -a * wy, -a * (sig + r), Fphi
 
 
@@ -147,17 +120,17 @@ def machine_rhs(t, y, P, kinds, mp1, mp2, dy, te):  # pragma: no cover - compile
         dy[k] = y[8 + k]
 
     # VB (decoupled inertially): M1 x1'' = -fx1 (x1' - x2') - kx1 (x1 - x2), etc.
-    tq1 = -P[P_FPSI1] * (w1 - w2) - P[P_KPSI1] * (p1 - p2)
-    dy[8] = (-P[P_FX1] * (vx1 - vx2) - P[P_KX1] * (x1 - x2)) / P[P_M1]
-    dy[9] = (-P[P_FY1] * (vy1 - vy2) - P[P_KY1] * (yy1 - yy2)) / P[P_M1]
-    dy[10] = tq1 / P[P_J1]
+    tq1 = -P[L.P_FPSI1] * (w1 - w2) - P[L.P_KPSI1] * (p1 - p2)
+    dy[8] = (-P[L.P_FX1] * (vx1 - vx2) - P[L.P_KX1] * (x1 - x2)) / P[L.P_M1]
+    dy[9] = (-P[L.P_FY1] * (vy1 - vy2) - P[L.P_KY1] * (yy1 - yy2)) / P[L.P_M1]
+    dy[10] = tq1 / P[L.P_J1]
 
     # IB springs and dampers
-    Fx = -P[P_FX2] * vx2 + P[P_FX1] * (vx1 - vx2) - P[P_KX2] * x2 + P[P_KX1] * (x1 - x2)
-    Fy = -P[P_FY2] * vy2 + P[P_FY1] * (vy1 - vy2) - P[P_KY2] * yy2 + P[P_KY1] * (yy1 - yy2)
-    Fp = -P[P_FPSI2] * w2 - tq1 - P[P_KPSI2] * p2
+    Fx = -P[L.P_FX2] * vx2 + P[L.P_FX1] * (vx1 - vx2) - P[L.P_KX2] * x2 + P[L.P_KX1] * (x1 - x2)
+    Fy = -P[L.P_FY2] * vy2 + P[L.P_FY1] * (vy1 - vy2) - P[L.P_KY2] * yy2 + P[L.P_KY1] * (yy1 - yy2)
+    Fp = -P[L.P_FPSI2] * w2 - tq1 - P[L.P_KPSI2] * p2
 
-    if P[P_EXACT] != 0.0:
+    if P[L.P_EXACT] != 0.0:
         spsi = math.sin(p2)
         cpsi = math.cos(p2)
     else:
@@ -168,12 +141,12 @@ def machine_rhs(t, y, P, kinds, mp1, mp2, dy, te):  # pragma: no cover - compile
     Fx += c1[0] + c2[0]
     Fy += c1[1] + c2[1]
     Fp += c1[2] + c2[2]
-    S11 = P[P_M2]
-    S22 = P[P_M2]
+    S11 = P[L.P_M2]
+    S22 = P[L.P_M2]
     S12 = 0.0
     S13 = c1[3] + c2[3]
     S23 = c1[4] + c2[4]
-    S33 = P[P_J2] + c1[5] + c2[5]
+    S33 = P[L.P_J2] + c1[5] + c2[5]
 
     # motor torques and electrical state derivatives
     n1 = kinds[2]
@@ -205,10 +178,10 @@ def machine_rhs(t, y, P, kinds, mp1, mp2, dy, te):  # pragma: no cover - compile
     # Schur complement onto the IB block: S = A - sum b b^T / Jo, rhs = F - sum b Fphi / Jo
     if k1 != 0:
         S11, S22, S33, S12, S13, S23, Fx, Fy, Fp = _eliminate_rotor(
-            S11, S22, S33, S12, S13, S23, Fx, Fy, Fp, c1[6], c1[7], c1[8], F1, P[P_JO1])
+            S11, S22, S33, S12, S13, S23, Fx, Fy, Fp, c1[6], c1[7], c1[8], F1, P[L.P_JO1])
     if k2 != 0:
         S11, S22, S33, S12, S13, S23, Fx, Fy, Fp = _eliminate_rotor(
-            S11, S22, S33, S12, S13, S23, Fx, Fy, Fp, c2[6], c2[7], c2[8], F2, P[P_JO2])
+            S11, S22, S33, S12, S13, S23, Fx, Fy, Fp, c2[6], c2[7], c2[8], F2, P[L.P_JO2])
     # Solve the symmetric positive definite 3 x 3 Schur complement by cofactors (one
     # division, no serial chain of square roots); det <= 0 (not positive definite)
     # yields NaN, which the integrator reports as a non-finite state.
@@ -229,12 +202,12 @@ def machine_rhs(t, y, P, kinds, mp1, mp2, dy, te):  # pragma: no cover - compile
     g1 = c1[6] * a1 + c1[7] * a2 + c1[8] * a3
     g2 = c2[6] * a1 + c2[7] * a2 + c2[8] * a3
     if k1 != 0:
-        dy[14] = (F1 - g1) / P[P_JO1]
+        dy[14] = (F1 - g1) / P[L.P_JO1]
     else:  # prescribed speed: phi'' = 0, the drive supplies b . z'' - F_phi
         dy[14] = 0.0
         te[0] = g1 - F1
     if k2 != 0:
-        dy[15] = (F2 - g2) / P[P_JO2]
+        dy[15] = (F2 - g2) / P[L.P_JO2]
     else:
         dy[15] = 0.0
         te[1] = g2 - F2
