@@ -32,6 +32,7 @@ import numba
 import numpy as np
 
 from vibrosync.machine import layout as L
+from vibrosync.machine.rhs import ib_block, state
 from vibrosync.machine.trig import fma, sincos
 
 __all__ = ["fast_rhs", "pack_fast", "N_FAST"]
@@ -169,22 +170,7 @@ def fast_rhs(t, y, Q, dy, te):  # pragma: no cover - compiled
     Writes dy and the rotor torques te[0], te[1] (N*m): the motors' torques, or for an
     ideal drive (kind 0, phi_i'' = 0) the torque it must supply.  Allocates nothing.
     """
-    x1 = y[0]
-    yy1 = y[1]
-    p1 = y[2]
-    x2 = y[3]
-    yy2 = y[4]
-    p2 = y[5]
-    ph1 = y[6]
-    ph2 = y[7]
-    vx1 = y[8]
-    vy1 = y[9]
-    w1 = y[10]
-    vx2 = y[11]
-    vy2 = y[12]
-    w2 = y[13]
-    dph1 = y[14]
-    dph2 = y[15]
+    x1, yy1, p1, x2, yy2, p2, ph1, ph2, vx1, vy1, w1, vx2, vy2, w2, dph1, dph2 = state(y)
     # (every result is stored at the end: a store into dy or te could alias Q or y, and
     # the compiler would load the parameters again after each one)
 
@@ -213,15 +199,7 @@ def fast_rhs(t, y, Q, dy, te):  # pragma: no cover - compiled
     s2, c2_ = sincos(ph2)
     c1 = _rotor(Q, 0, s1, c1_, dph1, spsi, cpsi, vx2, vy2, w2, exact)
     c2 = _rotor(Q, 1, s2, c2_, dph2, spsi, cpsi, vx2, vy2, w2, exact)
-    Fx += c1[0] + c2[0]
-    Fy += c1[1] + c2[1]
-    Fp += c1[2] + c2[2]
-    S11 = Q[L.P_M2]
-    S22 = Q[L.P_M2]
-    S12 = 0.0
-    S13 = c1[3] + c2[3]
-    S23 = c1[4] + c2[4]
-    S33 = Q[L.P_J2] + c1[5] + c2[5]
+    Fx, Fy, Fp, S11, S22, S33, S12, S13, S23 = ib_block(Q, c1, c2, Fx, Fy, Fp)
 
     T1 = _motor(Q, Q_MOTOR1, dph1, y, dy)
     T2 = _motor(Q, Q_MOTOR2, dph2, y, dy)

@@ -48,17 +48,10 @@ def motor_derivs(kind: int, p: np.ndarray, omega: float, x: np.ndarray, dx: np.n
     with i_s = (Lr psi_s - Lm psi_r)/D, i_r = (Ls psi_r - Lm psi_s)/D.
     """
     if kind == 2:
-        we = p[2]
-        Rs = p[3]
-        Rr = p[4]
-        a = p[10]
-        b = p[11]
-        c = p[12]
-        sw = we - p[1] * omega
-        psd = x[0]
-        psq = x[1]
-        prd = x[2]
-        prq = x[3]
+        we, Rs, Rr = p[2], p[3], p[4]  # supply frequency, resistances
+        a, b, c = p[10], p[11], p[12]  # Lr/D, Lm/D, Ls/D
+        sw = we - p[1] * omega  # slip frequency
+        psd, psq, prd, prq = x[0], x[1], x[2], x[3]
         isd = a * psd - b * prd
         isq = a * psq - b * prq
         ird = c * prd - b * psd

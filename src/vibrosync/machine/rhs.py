@@ -40,14 +40,10 @@ def _rotor(P, i, sph, cph, dph, spsi, cpsi, vx2, vy2, w2):  # pragma: no cover -
     generalized force without the motor torque.
     """
     exact = P[L.P_EXACT] != 0.0
-    if exact:
-        sa = sph * cpsi - cph * spsi
-        ca = cph * cpsi + sph * spsi
-        dal = dph - w2
+    if exact:  # sin, cos and rate of the angle phi - psi2 of the eccentric in the IB frame
+        sa, ca, dal = sph * cpsi - cph * spsi, cph * cpsi + sph * spsi, dph - w2
     else:
-        sa = sph
-        ca = cph
-        dal = dph
+        sa, ca, dal = sph, cph, dph
     a = P[L.P_A1 + i]
     r = P[L.P_R]
     sx = P[L.P_S1X + 2 * i]
@@ -88,6 +84,24 @@ def _eliminate_rotor(S11, S22, S33, S12, S13, S23, Fx, Fy, Fp, b0, b1, b2, Fphi,
 # _nrt=False: compiled without Numba's reference counting (it allocates nothing): the
 # counts on its seven array arguments were atomic operations at every call, 55 of the
 # 125 ns a call took (measured in a compiled loop); the arithmetic is unchanged.
+@numba.njit(cache=True, nogil=True, inline="always")
+def state(y):  # pragma: no cover - compiled
+    """The 16 mechanical coordinates and velocities by name (layout of the module docstring):
+    x1, y1, psi1, x2, y2, psi2, phi1, phi2, then their derivatives in the same order."""
+    return (y[0], y[1], y[2], y[3], y[4], y[5], y[6], y[7],
+            y[8], y[9], y[10], y[11], y[12], y[13], y[14], y[15])
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def ib_block(P, c1, c2, Fx, Fy, Fp):  # pragma: no cover - compiled
+    """The IB's generalized forces and its 3 x 3 mass block with both rotors' terms added
+    (c1, c2 from the rotor terms; P any vector that starts with the packed layout):
+    (Fx, Fy, Fp, S11, S22, S33, S12, S13, S23)."""
+    return (Fx + (c1[0] + c2[0]), Fy + (c1[1] + c2[1]), Fp + (c1[2] + c2[2]),
+            P[L.P_M2], P[L.P_M2], P[L.P_J2] + c1[5] + c2[5], 0.0, c1[3] + c2[3],
+            c1[4] + c2[4])
+
+
 @numba.njit(cache=True, fastmath=False, nogil=True, _nrt=False)
 def machine_rhs(t, y, P, kinds, mp1, mp2, dy, te):  # pragma: no cover - compiled
     """d(state)/dt of the machine (Eq. 6 with T, V, D of Eq. 5; see module docstring).
@@ -102,20 +116,7 @@ def machine_rhs(t, y, P, kinds, mp1, mp2, dy, te):  # pragma: no cover - compile
     eliminated by a Schur complement onto the 3 x 3 IB block (x2, y2, psi2), which is
     solved by cofactors.
     """
-    x1 = y[0]
-    yy1 = y[1]
-    p1 = y[2]
-    x2 = y[3]
-    yy2 = y[4]
-    p2 = y[5]
-    vx1 = y[8]
-    vy1 = y[9]
-    w1 = y[10]
-    vx2 = y[11]
-    vy2 = y[12]
-    w2 = y[13]
-    dph1 = y[14]
-    dph2 = y[15]
+    x1, yy1, p1, x2, yy2, p2, ph1, ph2, vx1, vy1, w1, vx2, vy2, w2, dph1, dph2 = state(y)
     for k in range(8):
         dy[k] = y[8 + k]
 
@@ -138,23 +139,11 @@ def machine_rhs(t, y, P, kinds, mp1, mp2, dy, te):  # pragma: no cover - compile
         cpsi = 1.0
     c1 = _rotor(P, 0, math.sin(y[6]), math.cos(y[6]), dph1, spsi, cpsi, vx2, vy2, w2)
     c2 = _rotor(P, 1, math.sin(y[7]), math.cos(y[7]), dph2, spsi, cpsi, vx2, vy2, w2)
-    Fx += c1[0] + c2[0]
-    Fy += c1[1] + c2[1]
-    Fp += c1[2] + c2[2]
-    S11 = P[L.P_M2]
-    S22 = P[L.P_M2]
-    S12 = 0.0
-    S13 = c1[3] + c2[3]
-    S23 = c1[4] + c2[4]
-    S33 = P[L.P_J2] + c1[5] + c2[5]
+    Fx, Fy, Fp, S11, S22, S33, S12, S13, S23 = ib_block(P, c1, c2, Fx, Fy, Fp)
 
     # motor torques and electrical state derivatives
-    n1 = kinds[2]
-    n2 = kinds[3]
-    k1 = kinds[0]
-    k2 = kinds[1]
-    F1 = c1[9]
-    F2 = c2[9]
+    k1, k2, n1, n2 = kinds[0], kinds[1], kinds[2], kinds[3]  # kinds and numbers of states
+    F1, F2 = c1[9], c2[9]
     te[0] = 0.0
     te[1] = 0.0
     # (motors without electrical states, e.g. Kloss, ignore x: skip the slices)
