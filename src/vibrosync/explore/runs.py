@@ -193,6 +193,24 @@ def _download(label: str, filename: str, getter: Callable[[], bytes | None],
                                    css_classes=[css])
 
 
+#: The files of a run and of a locking range: (label, file name, key of the result, CSS).
+_RUN_FILES = [("NetCDF", "vibrosync-run.nc", "netcdf", "dl-netcdf"),
+              ("CSV", "vibrosync-run.csv", "csv", "dl-csv"),
+              ("PNG", "vibrosync-run.png", "png", "dl-png"),
+              ("summary JSON", "vibrosync-run.json", "summary_json", "dl-json")]
+_LOCK_FILES = [("JSON", "vibrosync-lock-range.json", "json", "dl-lock-json"),
+               ("CSV", "vibrosync-lock-range.csv", "csv", "dl-lock-csv")]
+
+
+def _downloads(view: Any, rows: list[tuple[str, str, str, str]]) -> list[Any]:
+    """Download buttons (label, file name, key of ``view.result``, CSS class) of a view's
+    last result; each reads the result when clicked (nothing before a run)."""
+    def getter(key: str) -> Callable[[], bytes | None]:
+        return lambda: None if view.result is None else view.result[key]
+
+    return [_download(label, filename, getter(key), css) for label, filename, key, css in rows]
+
+
 class SimulateView(_JobView):
     """The "Simulate" tab: options, run, the Fig. 8-style panels and the verdict."""
 
@@ -215,13 +233,7 @@ class SimulateView(_JobView):
         self.summary = html_pane("", sizing_mode="stretch_width", css_classes=["sim-summary"])
         self.image = pn.pane.PNG(None, sizing_mode="stretch_width", max_width=1600,
                                  css_classes=["sim-figure"])
-        get = lambda key: (lambda: None if self.result is None else self.result[key])  # noqa: E731
-        self.downloads = [
-            _download("NetCDF", "vibrosync-run.nc", get("netcdf"), "dl-netcdf"),
-            _download("CSV", "vibrosync-run.csv", get("csv"), "dl-csv"),
-            _download("PNG", "vibrosync-run.png", get("png"), "dl-png"),
-            _download("summary JSON", "vibrosync-run.json", get("summary_json"), "dl-json"),
-        ]
+        self.downloads = _downloads(self, _RUN_FILES)
         caption = html_pane(
             "<p class='caption'>Fig. 8-style panels of the run (Section 7): (a) x and (b) y "
             "displacements of the VB and the IB with the last periods enlarged, (c) θ = 3φ1 − "
@@ -305,11 +317,7 @@ class LockRangeView(_JobView):
         self.result: dict[str, Any] | None = None
         self.live = plots.lock_range_figure()
         self.table = html_pane("", sizing_mode="stretch_width", css_classes=["lock-result"])
-        get = lambda key: (lambda: None if self.result is None else self.result[key])  # noqa: E731
-        self.downloads = [
-            _download("JSON", "vibrosync-lock-range.json", get("json"), "dl-lock-json"),
-            _download("CSV", "vibrosync-lock-range.csv", get("csv"), "dl-lock-csv"),
-        ]
+        self.downloads = _downloads(self, _LOCK_FILES)
         caption = html_pane(
             "<p class='caption'>Each probe is a full simulation of --t-end seconds without "
             "a kick, judged locked on its last --window seconds (θ bounded); the edges are "
