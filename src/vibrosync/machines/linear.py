@@ -48,6 +48,7 @@ __all__ = [
     "modes",
     "excitation",
     "HarmonicResponse",
+    "PathMetrics",
     "Response",
     "response",
     "PointMotion",
@@ -214,16 +215,25 @@ class HarmonicResponse(ResultMixin):
 
 
 @dataclass(frozen=True)
-class PointMotion(ResultMixin):
-    """Steady motion of one point of a body (module docstring: stroke, axis ratio)."""
+class PathMetrics(ResultMixin):
+    """The path of one point of a body: stroke, shape, direction and peak acceleration
+    (module docstring).  The linear analysis gives it per period
+    (:class:`PointMotion`), a simulation over a window."""
 
     body: str = quantity("", "body")
     point: tuple[float, float] = quantity("m", "point in the body frame")
     stroke: float = quantity("m", "largest chord of the path (peak-to-peak)")
     axis_ratio: float = quantity("1", "minor/major axis of the path (0: a straight line)")
     angle: float = quantity("rad", "direction of the major axis from x, in [0, pi)")
+    peak_acceleration_g: float = quantity("g", "largest acceleration / standard gravity")
+
+
+@dataclass(frozen=True)
+class PointMotion(PathMetrics):
+    """Steady motion of one point of a body by the linear analysis: the path metrics over
+    a period, and the harmonics they come from."""
+
     peak_acceleration: float = quantity("m/s^2", "largest acceleration over a period")
-    peak_acceleration_g: float = quantity("g", "the same in units of standard gravity")
     amplitudes: tuple[np.ndarray, ...] = quantity("m", "complex (x, y) amplitude per harmonic",
                                                   in_dict=False)
     harmonics: tuple[int, ...] = quantity("1", "harmonic of each amplitude", in_dict=False)
@@ -308,8 +318,9 @@ class Response(ResultMixin):
         amps = tuple(B @ h.amplitudes[3 * i:3 * i + 3] for h in self.harmonics)
         ns = tuple(h.harmonic for h in self.harmonics)
         stroke, ratio, angle, acc = path_metrics(amps, ns, self.speed)
-        return PointMotion(body, at, stroke, ratio, angle, acc, acc / STANDARD_GRAVITY, amps,
-                           ns, self.speed)
+        return PointMotion(body=body, point=at, stroke=stroke, axis_ratio=ratio, angle=angle,
+                           peak_acceleration_g=acc / STANDARD_GRAVITY, peak_acceleration=acc,
+                           amplitudes=amps, harmonics=ns, speed=self.speed)
 
     def support_forces(self) -> tuple[SupportForce, ...]:
         """Static and dynamic forces of every support on its body B (module docstring)."""

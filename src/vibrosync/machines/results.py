@@ -26,7 +26,7 @@ from vibrosync._numeric import wrap_pi
 from vibrosync.errors import ParameterError, SimulationError
 from vibrosync.integrate.status import Status
 from vibrosync.machines.description import Machine
-from vibrosync.machines.linear import STANDARD_GRAVITY
+from vibrosync.machines.linear import STANDARD_GRAVITY, PathMetrics
 from vibrosync.simulation.result import LOCK_DRIFT_TOL, SolverStats, _linear_fit, _period_mean
 
 __all__ = ["Run", "MachineSimulation", "PhaseLock", "PathMetrics"]
@@ -116,18 +116,6 @@ class PhaseLock(ResultMixin):
     mean: float = quantity("rad", "period-mean phase difference, in [-pi, pi)")
     drift: float = quantity("rad/s", "slope of a linear fit")
     locked: bool = quantity("", f"|drift| < {LOCK_DRIFT_TOL} rad/s")
-
-
-@dataclass(frozen=True)
-class PathMetrics(ResultMixin):
-    """The simulated path of a point over a window (definitions of the linear analysis)."""
-
-    body: str = quantity("", "body")
-    point: tuple[float, float] = quantity("m", "point in the body frame")
-    stroke: float = quantity("m", "largest chord of the path")
-    axis_ratio: float = quantity("1", "minor/major axis (sqrt of the covariance eigenvalues)")
-    angle: float = quantity("rad", "direction of the major axis, in [0, pi)")
-    peak_acceleration_g: float = quantity("g", "largest acceleration / standard gravity")
 
 
 @dataclass(frozen=True)
