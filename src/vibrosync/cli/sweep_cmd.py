@@ -91,6 +91,7 @@ def sweep_cmd(
     notes = check_physical(params)  # the base set; a simulation refuses its bad points
     from vibrosync import sweep as sweep_mod
     from vibrosync.sweep import closed_form
+    from vibrosync.sweep.summary import summarize
 
     axes: dict[str, Any] = {}
     given: dict[str, str] = {}
@@ -138,47 +139,21 @@ def sweep_cmd(
             progress=lambda done, total: update(done),
             **kwargs,
         )
-    status = ds["status"].values.ravel().astype(str)
-    counts = {str(k): int(v) for k, v in zip(*np.unique(status, return_counts=True), strict=True)}
-    failures = _failure_summary(status, ds["message"].values.ravel())
     if not simulate:
         notes += _impossible_points(params, grid)
-    data = {
-        "store": str(store),
-        "dims": {k: int(v) for k, v in ds.sizes.items()},
-        "variables": [str(v) for v in ds.data_vars],
-        "status": counts,
-        "failures": failures,
-        "warnings": notes,
-    }
+    summary = summarize(ds, store, notes)
     if as_json:
-        print_json(data)
+        print_json(summary.to_dict())
         return
     rows: list[tuple[str, Any, str]] = [
-        ("points", int(status.size), ""),
-        ("dims", ", ".join(f"{k}={v}" for k, v in data["dims"].items()), ""),
-        ("variables", ", ".join(data["variables"]), ""),
-        ("status", ", ".join(f"{k or 'pending'}: {v}" for k, v in counts.items()), ""),
+        ("points", summary.points, ""),
+        ("dims", ", ".join(f"{k}={v}" for k, v in summary.dims.items()), ""),
+        ("variables", ", ".join(summary.variables), ""),
+        ("status", ", ".join(f"{k or 'pending'}: {v}" for k, v in summary.status.items()), ""),
     ]
-    rows += [(f"{f['status']} x{f['count']}", f["message"], "") for f in failures]
+    rows += [(f"{f.status} x{f.count}", f.message, "") for f in summary.failures]
     print_table(f"sweep stored in {store}", rows)
     print_warnings(notes)
-
-
-#: Distinct failure messages listed in the sweep summary.
-_MAX_FAILURES_SHOWN = 5
-
-
-def _failure_summary(status: np.ndarray, message: np.ndarray) -> list[dict[str, Any]]:
-    """The distinct (status, message) pairs of the points that did not succeed, commonest
-    first, so that a failed point shows why and not only a count."""
-    bad = (status != "ok") & (status != "")
-    pairs: dict[tuple[str, str], int] = {}
-    for st, msg in zip(status[bad], message[bad], strict=True):
-        key = (str(st), " ".join(str(msg).split())[:300])
-        pairs[key] = pairs.get(key, 0) + 1
-    ranked = sorted(pairs.items(), key=lambda kv: -kv[1])[:_MAX_FAILURES_SHOWN]
-    return [{"status": s, "message": m, "count": c} for (s, m), c in ranked]
 
 
 def _impossible_points(params: Params, grid: Any) -> list[str]:

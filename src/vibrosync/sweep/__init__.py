@@ -28,6 +28,7 @@ lower layers):
 ``executors``         local process pool, Dask, any Executor, serial; worker start-up, Ctrl-C
 ``store``             memory and Zarr sinks, the store specification and resume
 ``runner``            :func:`sweep`: quantity, chunking, pending chunks, vectorized or tasks
+``summary``           :class:`SweepSummary`: status counts and distinct failures of a sweep
 ====================  ====================================================================
 
 The function :func:`sweep` shares its name with this package: ``from vibrosync.sweep import
@@ -72,6 +73,10 @@ from vibrosync.sweep.store import LOCK_FILE as LOCK_FILE
 from vibrosync.sweep.store import SPEC_ATTR as SPEC_ATTR
 from vibrosync.sweep.store import STORE_FORMAT as STORE_FORMAT
 from vibrosync.sweep.store import open_sweep as open_sweep
+from vibrosync.sweep.summary import MAX_FAILURES_SHOWN as MAX_FAILURES_SHOWN
+from vibrosync.sweep.summary import FailureGroup as FailureGroup
+from vibrosync.sweep.summary import SweepSummary as SweepSummary
+from vibrosync.sweep.summary import summarize as summarize
 from vibrosync.sweep.tasks import MAX_MESSAGE as MAX_MESSAGE
 from vibrosync.syntax import DISTRIBUTIONS as DISTRIBUTIONS
 from vibrosync.syntax import parse_axis as parse_axis
@@ -80,6 +85,10 @@ from vibrosync.theory.params import Params as Params
 from vibrosync.theory.params import field_names as field_names
 
 __all__ = [
+    "FailureGroup",
+    "SweepSummary",
+    "summarize",
+    "MAX_FAILURES_SHOWN",
     "QUANTITIES",
     "ClosedForm",
     "ClosedFormPoint",
