@@ -34,6 +34,7 @@ __all__ = [
     "app",
     "main",
     "cli_errors",
+    "command",
     "on_interrupt",
     "result_warnings",
     "print_warnings",
@@ -134,6 +135,16 @@ def cli_errors(func: F) -> F:
             raise typer.Exit(code=EXIT_INTERRUPTED) from None
 
     return wrapper  # type: ignore[return-value]
+
+
+def command(name: str, **kwargs: Any) -> Callable[[F], F]:
+    """Register a function as the subcommand ``name`` of :data:`app`, its errors handled by
+    :func:`cli_errors` (every command of the package is registered this way)."""
+
+    def register(func: F) -> F:
+        return app.command(name, **kwargs)(cli_errors(func))
+
+    return register
 
 
 @contextmanager

@@ -15,7 +15,7 @@ from collections.abc import Callable
 from typing import Any
 
 from vibrosync.cli import machine_cmd
-from vibrosync.cli.app import app, cli_errors, result_warnings
+from vibrosync.cli.app import command, result_warnings
 from vibrosync.cli.inputs import build_params, check_physical, effective_preset, scalar_params
 from vibrosync.cli.options import (
     ConfigOpt,
@@ -31,8 +31,7 @@ from vibrosync.theory.params import Params, field_unit
 __all__ = ["params_cmd", "modes_cmd", "response_cmd", "sync_cmd"]
 
 
-@app.command("params")
-@cli_errors
+@command("params")
 def params_cmd(
     preset_name: PresetOpt = "table1",
     config: ConfigOpt = None,
@@ -69,7 +68,7 @@ def _closed_form_command(
     no warnings of its own).
     """
 
-    def command(
+    def run(
         preset_name: PresetOpt = "table1",
         config: ConfigOpt = None,
         sets: SetOpt = None,
@@ -89,9 +88,9 @@ def _closed_form_command(
             shown = None
         emit(title(conv), res.to_dict(), res.units(), as_json, shown)
 
-    command.__doc__ = doc
-    command.__name__ = command.__qualname__ = f"{name}_cmd"
-    return app.command(name, short_help=short_help)(cli_errors(command))
+    run.__doc__ = doc
+    run.__name__ = run.__qualname__ = f"{name}_cmd"
+    return command(name, short_help=short_help)(run)
 
 
 def _modes(params: Params, convention: str) -> Any:

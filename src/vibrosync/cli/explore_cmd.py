@@ -12,15 +12,14 @@ from typing import Annotated
 
 import typer
 
-from vibrosync.cli.app import app, cli_errors
+from vibrosync.cli.app import command
 from vibrosync.cli.options import ConfigOpt
 from vibrosync.theory.params import preset_names
 
 __all__ = ["explore_cmd"]
 
 
-@app.command("explore")
-@cli_errors
+@command("explore")
 def explore_cmd(
     preset_name: Annotated[
         str | None,

@@ -18,7 +18,7 @@ from typing import Annotated, Any
 
 import typer
 
-from vibrosync.cli.app import app, cli_errors
+from vibrosync.cli.app import command
 from vibrosync.cli.inputs import (
     build_inputs,
     build_motors,
@@ -33,8 +33,7 @@ from vibrosync.errors import CliError
 __all__ = ["lock_range_cmd"]
 
 
-@app.command("lock-range")
-@cli_errors
+@command("lock-range")
 def lock_range_cmd(
     preset_name: PresetOpt = "fig9",
     config: ConfigOpt = None,

@@ -13,14 +13,13 @@ from typing import Annotated
 import typer
 
 from vibrosync._io import check_output_dir
-from vibrosync.cli.app import app, cli_errors, on_interrupt
+from vibrosync.cli.app import command, on_interrupt
 from vibrosync.cli.output import stage_progress
 
 __all__ = ["reproduce_cmd"]
 
 
-@app.command("reproduce")
-@cli_errors
+@command("reproduce")
 def reproduce_cmd(
     out: Annotated[Path, typer.Option("--out", "-o", help="Output folder.")] = Path(
         "reproduce-out"

@@ -23,7 +23,7 @@ import typer
 
 from vibrosync._io import check_output_file
 from vibrosync.cli import machine_cmd
-from vibrosync.cli.app import app, cli_errors, on_interrupt, print_warnings
+from vibrosync.cli.app import command, on_interrupt, print_warnings
 from vibrosync.cli.inputs import (
     build_inputs,
     build_motors,
@@ -68,8 +68,7 @@ def _motor_warnings(params: Params, pair: Sequence[Any]) -> list[str]:
     return out
 
 
-@app.command("simulate")
-@cli_errors
+@command("simulate")
 def simulate_cmd(
     preset_name: PresetOpt = "fig8",
     config: ConfigOpt = None,

@@ -20,7 +20,7 @@ import numpy as np
 import typer
 
 from vibrosync._io import check_output_dir, check_output_file
-from vibrosync.cli.app import app, cli_errors, on_interrupt, print_warnings
+from vibrosync.cli.app import command, on_interrupt, print_warnings
 from vibrosync.cli.inputs import (
     build_inputs,
     build_motors,
@@ -45,8 +45,7 @@ from vibrosync.theory.params import Params
 __all__ = ["sweep_cmd", "sweep_plot_cmd"]
 
 
-@app.command("sweep")
-@cli_errors
+@command("sweep")
 def sweep_cmd(
     axis: Annotated[
         list[str],
@@ -183,8 +182,7 @@ def _check_store(store: Path) -> None:
         check_output_dir(store.parent, what="folder of the sweep store", create=False)
 
 
-@app.command("sweep-plot")
-@cli_errors
+@command("sweep-plot")
 def sweep_plot_cmd(
     store: Annotated[Path, typer.Argument(help="Zarr store written by `vibrosync sweep`.")],
     var: Annotated[str, typer.Argument(help="Variable to draw.")],
