@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, fields
 from typing import Any
 
@@ -49,6 +49,11 @@ def _f(default: Any, unit: str, doc: str, kind: str = _POS) -> Any:
     return field(default=default, metadata={"unit": unit, "doc": doc, "kind": kind})
 
 
+def _derived(formula: Callable[[Any], Any], doc: str) -> Any:
+    """A read-only derived quantity of a parameter set (a property with its formula)."""
+    return property(formula, doc=doc)
+
+
 @dataclass(frozen=True, eq=False)
 class Params:
     """Parameters of the two-body machine with two eccentric-block exciters.
@@ -61,94 +66,56 @@ class Params:
 
     # --- bodies (Table 1) ---
     M1: Any = _f(60.0, "kg", "Mass of the vibration body VB, with its components (Table 1).")
-    M2: Any = _f(
-        90.0,
-        "kg",
-        "Mass of the isolation body IB, including both eccentric blocks "
-        "(M2 = m2 + mo1 + mo2, Section 2); Table 1 range 60-120 kg.",
-    )
+    M2: Any = _f(90.0, "kg",
+                 "Mass of the isolation body IB, including both eccentric blocks (M2 = m2 + mo1 + "
+                 "mo2, Section 2); Table 1 range 60-120 kg.")
     J1: Any = _f(30.0, "kg*m^2", "Moment of inertia of the VB about its centroid (Table 1).")
-    J2: Any = _f(
-        60.0,
-        "kg*m^2",
-        "Moment of inertia of the IB about its centroid, EBs included (Table 1).",
-    )
+    J2: Any = _f(60.0, "kg*m^2",
+                 "Moment of inertia of the IB about its centroid, EBs included (Table 1).")
     # --- VB-IB springs (Table 1) ---
     kx1: Any = _f(1.235e6, "N/m", "VB-IB spring stiffness, x direction (Table 1: 0-3e6).", _NONNEG)
-    ky1: Any = _f(
-        1.235e6,
-        "N/m",
-        "VB-IB spring stiffness, y direction (Table 1: 0-3e6; 1.235e6 at the operating point).",
-        _NONNEG,
-    )
-    kpsi1: Any = _f(
-        5.0e4, "N*m/rad", "VB-IB rotational stiffness (Table 1: 0-1.1e5).", _NONNEG
-    )
+    ky1: Any = _f(1.235e6, "N/m",
+                  "VB-IB spring stiffness, y direction (Table 1: 0-3e6; 1.235e6 at the operating "
+                  "point).", _NONNEG)
+    kpsi1: Any = _f(5.0e4, "N*m/rad", "VB-IB rotational stiffness (Table 1: 0-1.1e5).", _NONNEG)
     # --- IB-ground springs (Table 1) ---
     kx2: Any = _f(47300.0, "N/m", "IB-ground spring stiffness, x direction (Table 1).", _NONNEG)
     ky2: Any = _f(47300.0, "N/m", "IB-ground spring stiffness, y direction (Table 1).", _NONNEG)
-    kpsi2: Any = _f(
-        5.0e3, "N*m/rad", "IB-ground rotational stiffness (Table 1: 0-1e5).", _NONNEG
-    )
+    kpsi2: Any = _f(5.0e3, "N*m/rad", "IB-ground rotational stiffness (Table 1: 0-1e5).", _NONNEG)
     # --- damping (Section 3: 'approximately 20'; not tabulated) ---
     fx1: Any = _f(20.0, "N*s/m", "VB-IB damping, x (Section 3: about 20).", _NONNEG)
     fy1: Any = _f(20.0, "N*s/m", "VB-IB damping, y (Section 3: about 20).", _NONNEG)
     fpsi1: Any = _f(20.0, "N*m*s/rad", "VB-IB rotational damping (Section 3: about 20).", _NONNEG)
     fx2: Any = _f(20.0, "N*s/m", "IB-ground damping, x (Section 3: about 20).", _NONNEG)
     fy2: Any = _f(20.0, "N*s/m", "IB-ground damping, y (Section 3: about 20).", _NONNEG)
-    fpsi2: Any = _f(
-        20.0, "N*m*s/rad", "IB-ground rotational damping (Section 3: about 20).", _NONNEG
-    )
+    fpsi2: Any = _f(20.0, "N*m*s/rad",
+                    "IB-ground rotational damping (Section 3: about 20).", _NONNEG)
     # --- exciters (Table 1, Table 2) ---
     mo1: Any = _f(3.0, "kg", "Mass of eccentric block EB1 (Table 1).")
-    a21: Any = _f(
-        1.0, "1", "Mass ratio mo2/mo1 of the eccentric blocks (Table 1: 0.4, 0.6, 1).", _NONNEG
-    )
+    a21: Any = _f(1.0, "1",
+                  "Mass ratio mo2/mo1 of the eccentric blocks (Table 1: 0.4, 0.6, 1).", _NONNEG)
     r: Any = _f(0.05, "m", "Eccentric radius of both EBs (Table 1).")
-    beta1: Any = _f(
-        math.pi / 3,
-        "rad",
-        "Mounting angle of shaft 1 on the IB; beta2 = pi - beta1 (Table 1: pi/6, pi/4, pi/3).",
-        _ANY,
-    )
-    rl: Any = _f(
-        2.0,
-        "1",
-        "Dimensionless shaft distance rl = l/le2 with le2 = sqrt(J2/M2) (Section 6.4; 0-6).",
-        _NONNEG,
-    )
-    wm: Any = _f(
-        49.23,
-        "rad/s",
-        "Fundamental angular speed of EB1, omega_m (Section 6.1: 49.23 rad/s, about 470 r/min).",
-    )
+    beta1: Any = _f(math.pi / 3, "rad",
+                    "Mounting angle of shaft 1 on the IB; beta2 = pi - beta1 (Table 1: pi/6, pi/4,"
+                    " pi/3).", _ANY)
+    rl: Any = _f(2.0, "1",
+                 "Dimensionless shaft distance rl = l/le2 with le2 = sqrt(J2/M2) (Section 6.4; "
+                 "0-6).", _NONNEG)
+    wm: Any = _f(49.23, "rad/s",
+                 "Fundamental angular speed of EB1, omega_m (Section 6.1: 49.23 rad/s, about 470 "
+                 "r/min).")
     n: Any = _f(3, "1", "Frequency ratio of EB2 to EB1 (n = 3: triple frequency).", _INT)
-    jo1: Any = _f(
-        0.0,
-        "kg*m^2",
-        "Moment of inertia of EB1 about its own centroid; Jo1 = jo1 + mo1 r^2 "
-        "(Section 2: 'can be ignored'; default 0).",
-        _NONNEG,
-    )
-    jo2: Any = _f(
-        0.0,
-        "kg*m^2",
-        "Moment of inertia of EB2 about its own centroid (default 0, as jo1).",
-        _NONNEG,
-    )
-    f1: Any = _f(
-        0.05,
-        "N*m*s/rad",
-        "Viscous friction coefficient of shaft 1 (Eq. 5, D_M; not given in the paper, "
-        "default 0.05, i.e. 2.5 N*m at 49 rad/s).",
-        _NONNEG,
-    )
-    f2: Any = _f(
-        0.05,
-        "N*m*s/rad",
-        "Viscous friction coefficient of shaft 2 (not given in the paper; default 0.05).",
-        _NONNEG,
-    )
+    jo1: Any = _f(0.0, "kg*m^2",
+                  "Moment of inertia of EB1 about its own centroid; Jo1 = jo1 + mo1 r^2 (Section "
+                  "2: 'can be ignored'; default 0).", _NONNEG)
+    jo2: Any = _f(0.0, "kg*m^2",
+                  "Moment of inertia of EB2 about its own centroid (default 0, as jo1).", _NONNEG)
+    f1: Any = _f(0.05, "N*m*s/rad",
+                 "Viscous friction coefficient of shaft 1 (Eq. 5, D_M; not given in the paper, "
+                 "default 0.05, i.e. 2.5 N*m at 49 rad/s).", _NONNEG)
+    f2: Any = _f(0.05, "N*m*s/rad",
+                 "Viscous friction coefficient of shaft 2 (not given in the paper; default 0.05).",
+                 _NONNEG)
     g: Any = _f(9.81, "m/s^2", "Gravitational acceleration (Eq. 6).", _NONNEG)
 
     # ------------------------------------------------------------------ validation
@@ -168,60 +135,26 @@ class Params:
             raise ParameterError(f"array fields do not broadcast together: {shapes}") from exc
 
     # ------------------------------------------------------------------ derived
-    @property
-    def beta2(self) -> Any:
-        """Mounting angle of shaft 2, beta2 = pi - beta1 (Table 1) [rad]."""
-        return np.pi - self.beta1
-
-    @property
-    def mo2(self) -> Any:
-        """Mass of EB2, mo2 = a21 * mo1 [kg]."""
-        return self.a21 * self.mo1
-
-    @property
-    def le2(self) -> Any:
-        """Equivalent radius of the IB, le2 = sqrt(J2/M2) (Section 2) [m]."""
-        return np.sqrt(self.J2 / self.M2)
-
-    @property
-    def le1(self) -> Any:
-        """Equivalent radius of the VB, le1 = sqrt(J1/M1) (Section 2) [m]."""
-        return np.sqrt(self.J1 / self.M1)
-
-    @property
-    def l(self) -> Any:  # noqa: E743 - the paper's symbol
-        """Distance of both shafts from the IB centroid, l = rl * le2 [m]."""
-        return self.rl * self.le2
-
-    @property
-    def eta1(self) -> Any:
-        """Small parameter eps = eta1 = mo1/M2 (Eq. 10, Section 5) [1]."""
-        return self.mo1 / self.M2
-
-    @property
-    def etaM(self) -> Any:
-        """Mass ratio eta_M = M1/M2 (Eq. 10) [1]."""
-        return self.M1 / self.M2
-
-    @property
-    def etaJ(self) -> Any:
-        """Inertia ratio J1/J2, the consistent coupling ratio of the psi chain [1]."""
-        return self.J1 / self.J2
-
-    @property
-    def A22(self) -> Any:
-        """A22 = M2/J2 (Eq. 10) [1/m^2]."""
-        return self.M2 / self.J2
-
-    @property
-    def Jo1(self) -> Any:
-        """Moment of inertia of EB1 about its shaft, Jo1 = jo1 + mo1 r^2 [kg*m^2]."""
-        return self.jo1 + self.mo1 * self.r**2
-
-    @property
-    def Jo2(self) -> Any:
-        """Moment of inertia of EB2 about its shaft, Jo2 = jo2 + mo2 r^2 [kg*m^2]."""
-        return self.jo2 + self.mo2 * self.r**2
+    # the derived quantities of the paper's symbols: read-only, arrays where their inputs are
+    beta2 = _derived(lambda p: np.pi - p.beta1,
+                     "Mounting angle of shaft 2, beta2 = pi - beta1 (Table 1) [rad].")
+    mo2 = _derived(lambda p: p.a21 * p.mo1, "Mass of EB2, mo2 = a21 * mo1 [kg].")
+    le2 = _derived(lambda p: np.sqrt(p.J2 / p.M2),
+                   "Equivalent radius of the IB, le2 = sqrt(J2/M2) (Section 2) [m].")
+    le1 = _derived(lambda p: np.sqrt(p.J1 / p.M1),
+                   "Equivalent radius of the VB, le1 = sqrt(J1/M1) (Section 2) [m].")
+    l = _derived(lambda p: p.rl * p.le2,  # noqa: E741 - the paper's symbol
+                 "Distance of both shafts from the IB centroid, l = rl * le2 [m].")
+    eta1 = _derived(lambda p: p.mo1 / p.M2,
+                    "Small parameter eps = eta1 = mo1/M2 (Eq. 10, Section 5) [1].")
+    etaM = _derived(lambda p: p.M1 / p.M2, "Mass ratio eta_M = M1/M2 (Eq. 10) [1].")
+    etaJ = _derived(lambda p: p.J1 / p.J2,
+                    "Inertia ratio J1/J2, the consistent coupling ratio of the psi chain [1].")
+    A22 = _derived(lambda p: p.M2 / p.J2, "A22 = M2/J2 (Eq. 10) [1/m^2].")
+    Jo1 = _derived(lambda p: p.jo1 + p.mo1 * p.r**2,
+                   "Moment of inertia of EB1 about its shaft, Jo1 = jo1 + mo1 r^2 [kg*m^2].")
+    Jo2 = _derived(lambda p: p.jo2 + p.mo2 * p.r**2,
+                   "Moment of inertia of EB2 about its shaft, Jo2 = jo2 + mo2 r^2 [kg*m^2].")
 
     @property
     def shape(self) -> tuple[int, ...]:
