@@ -14,7 +14,6 @@ exciters of equal harmonic with their drift (the lock rule of
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -27,6 +26,7 @@ from vibrosync.errors import ParameterError, SimulationError
 from vibrosync.integrate.status import Status
 from vibrosync.machines.description import Machine
 from vibrosync.machines.linear import STANDARD_GRAVITY, PathMetrics
+from vibrosync.simulation.events import run_segments
 from vibrosync.simulation.result import LOCK_DRIFT_TOL, SolverStats, _linear_fit, _period_mean
 
 __all__ = ["Run", "MachineSimulation", "PhaseLock", "PathMetrics"]
@@ -65,30 +65,26 @@ class Run:
         mod.integrate(y.copy(), 0.0, 0.0, 0.0, self.P, self.kinds, self.MP, rtol, atol,
                       np.zeros(2), max_step, 0.0, t_out[:0], out[:0], 0, self.limits,
                       window.copy(), 1, np.zeros(5, dtype=np.int64))
-        k_out, t, status, wall = 0, 0.0, 0, 0.0
-        bounds = [k[0] for k in kicks] + [t_end]
-        for seg, t1 in enumerate(bounds):
-            while True:
-                t_pause = min(t1, math.floor(t) + 1.0) if progress is not None else t1
-                tic = time.perf_counter()
-                status, t, k_out = mod.integrate(
-                    y, t, t1, t_pause, self.P, self.kinds, self.MP, rtol, atol, ctrl, max_step,
-                    0.0, t_out, out, k_out, self.limits, window, _max_steps(), stats)
-                wall += time.perf_counter() - tic
-                if progress is not None:
-                    progress(float(t))
-                if status != 0 or t >= t1:
-                    break
-            if status != 0:
-                break
-            if seg < len(kicks):
-                _, i, dphi = kicks[seg]
-                y[i_phi + i] += dphi
-                for j in range(ne):  # stall windows restart at a kick
-                    window[2 * j] = t
-                    window[2 * j + 1] = y[i_phi + j]
+        k_out = 0
+
+        def advance(t: float, t1: float, t_pause: float) -> tuple[int, float]:
+            nonlocal k_out
+            status, t, k_out = mod.integrate(
+                y, t, t1, t_pause, self.P, self.kinds, self.MP, rtol, atol, ctrl, max_step,
+                0.0, t_out, out, k_out, self.limits, window, _max_steps(), stats)
+            return status, t
+
+        def between(seg: int, t: float) -> None:
+            _, i, dphi = kicks[seg]
+            y[i_phi + i] += dphi
+            for j in range(ne):  # stall windows restart at a kick
+                window[2 * j] = t
+                window[2 * j + 1] = y[i_phi + j]
+
+        status, t, wall, n_seg = run_segments(advance, [k[0] for k in kicks] + [t_end],
+                                              progress, between)
         st = SolverStats(int(stats[0]), int(stats[1]), int(stats[2]), int(stats[3]), wall,
-                         "generated", len(bounds))
+                         "generated", n_seg)
         if status == 0:
             return "ok", None, k_out, st, ""
         j = int(stats[4])

@@ -35,7 +35,7 @@ from vibrosync.machine.dynamics import (
     numpy_model,
 )
 from vibrosync.machine.fast_rhs import pack_fast
-from vibrosync.simulation.events import _apply_kick
+from vibrosync.simulation.events import _apply_kick, run_segments
 from vibrosync.simulation.result import SolverStats
 
 __all__ = ["MAX_DISPLACEMENT", "MAX_SWING", "STALL_PERIODS", "STALL_BELOW", "MAX_STEPS",
@@ -190,11 +190,6 @@ def _run_compiled(params, P, pair, n_states, y0, t_end, kicks, t_out, out, rtol,
     ctrl = np.zeros(2)
     y = y0.copy()
     k_out = 0
-    t = 0.0
-    status = 0
-    n_seg = 0
-    bounds = [k.t for k in kicks] + [t_end]
-    wall = 0.0
     # compile (or load from the disk cache) outside the timed region: a call that takes
     # no step (t1 = t0) on scratch copies
     work = np.empty((_dop853.WORK_ROWS, y.size))
@@ -203,25 +198,21 @@ def _run_compiled(params, P, pair, n_states, y0, t_end, kicks, t_out, out, rtol,
         np.zeros(2), max_step, 0.0, t_out[:0], out[:0], 0, lim, window.copy(), 1,
         np.zeros(5, dtype=np.int64), work,
     )
-    for seg, t1 in enumerate(bounds):
-        n_seg += 1
-        while True:
-            t_pause = min(t1, math.floor(t) + 1.0) if progress is not None else t1
-            tic = time.perf_counter()
-            status, t, k_out = _dop853.integrate(
-                system, y, t, t1, t_pause, P, kinds, mp1, mp2, rtol, atol, ctrl,
-                max_step, 0.0, t_out, out, k_out, lim, window, MAX_STEPS, stats, work,
-            )
-            wall += time.perf_counter() - tic
-            if progress is not None:
-                progress(float(t))
-            if status != 0 or t >= t1:
-                break
-        if status != 0:
-            break
-        if seg < len(kicks):
-            y[:] = _apply_kick(kicks[seg], y, params, pair, exact_rotation, mount)
-            window[:] = (t, y[IDX_PHI], t, y[IDX_PHI + 1])  # stall windows restart at a kick
+
+    def advance(t: float, t1: float, t_pause: float) -> tuple[int, float]:
+        nonlocal k_out
+        status, t, k_out = _dop853.integrate(
+            system, y, t, t1, t_pause, P, kinds, mp1, mp2, rtol, atol, ctrl,
+            max_step, 0.0, t_out, out, k_out, lim, window, MAX_STEPS, stats, work,
+        )
+        return status, t
+
+    def between(seg: int, t: float) -> None:
+        y[:] = _apply_kick(kicks[seg], y, params, pair, exact_rotation, mount)
+        window[:] = (t, y[IDX_PHI], t, y[IDX_PHI + 1])  # stall windows restart at a kick
+
+    status, t, wall, n_seg = run_segments(advance, [k.t for k in kicks] + [t_end], progress,
+                                          between)
     return compiled_outcome(status, t, k_out, stats, y, window, lim, wall, n_seg)
 
 

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -11,7 +13,7 @@ import numpy as np
 from vibrosync.machine.dynamics import numpy_model
 from vibrosync.theory.params import ParameterError, Params
 
-__all__ = ["Kick", "paper_kick"]
+__all__ = ["Kick", "paper_kick", "run_segments"]
 
 
 @dataclass(frozen=True)
@@ -67,3 +69,36 @@ def _apply_kick(kick: Kick, y: np.ndarray, params: Params, pair: tuple[Any, Any]
 def paper_kick() -> Kick:
     """The perturbation of Section 7: pi/2 added to EB2's phase at t = 20 s."""
     return Kick(t=20.0, rotor=2, dphi=math.pi / 2)
+
+
+def run_segments(
+    advance: Callable[[float, float, float], tuple[int, float]],
+    bounds: Sequence[float],
+    progress: Callable[[float], None] | None,
+    between: Callable[[int, float], None],
+) -> tuple[int, float, float, int]:
+    """Drive a compiled integration from t = 0 through the segments that end at ``bounds``
+    (the kick times, then the end time), pausing at every whole second for ``progress``.
+
+    ``advance(t, t1, t_pause)`` integrates from t towards the segment end t1, returning at
+    t_pause at the latest, and gives (status, t); ``between(k, t)`` applies the k-th kick
+    once segment k has ended.  Stops at the first non-zero status.  Returns (status, t,
+    wall-clock seconds spent inside ``advance``, segments begun).
+    """
+    t, status, wall, n_seg = 0.0, 0, 0.0, 0
+    for seg, t1 in enumerate(bounds):
+        n_seg += 1
+        while True:
+            t_pause = min(t1, math.floor(t) + 1.0) if progress is not None else t1
+            tic = time.perf_counter()
+            status, t = advance(t, t1, t_pause)
+            wall += time.perf_counter() - tic
+            if progress is not None:
+                progress(float(t))
+            if status != 0 or t >= t1:
+                break
+        if status != 0:
+            break
+        if seg < len(bounds) - 1:
+            between(seg, t)
+    return status, t, wall, n_seg
