@@ -57,6 +57,7 @@ LAYERS: dict[str, int] = {
     "vibrosync.machines": 4,  # the package's entry points (its modules have their own rows)
     # 5: analysis built on simulations
     "vibrosync.analysis": 5,
+    "vibrosync.machines.averaging": 5,  # numerical averaging of any machine (shooting)
     "vibrosync.averaging": 5,  # deprecated path of vibrosync.analysis.averaging
     "vibrosync.locking": 5,  # deprecated path of vibrosync.analysis.locking
     # 6: sweeps

@@ -10,10 +10,13 @@
 * :mod:`~vibrosync.machines.equations`, :mod:`~vibrosync.machines.compiled`,
   :mod:`~vibrosync.machines.stepper`: Lagrange's equations with SymPy, the generated
   compiled right-hand side and stepper, cached per machine structure;
-* :mod:`~vibrosync.machines.simulate`: :func:`simulate_machine` (loaded on first use).
+* :mod:`~vibrosync.machines.simulate`: :func:`simulate_machine` (loaded on first use);
+* :mod:`~vibrosync.machines.averaging`: :func:`machine_averaging`, the numerical averaging
+  (locking curve) of two exciters at any integer harmonics (loaded on first use).
 
 Layers: descriptions, linear analysis and synchronization belong to the machine layer
-(2), the generated stepper to the integrators (3), the simulation to layer 4.
+(2), the generated stepper to the integrators (3), the simulation to layer 4, the averaging
+to layer 5.
 """
 
 from __future__ import annotations
@@ -45,6 +48,8 @@ _LAZY = {
     "simulate_machine": "simulate",
     "MachineKick": "simulate",
     "MachineSimulation": "results",
+    "machine_averaging": "averaging",
+    "MachineAveraging": "averaging",
 }
 
 __all__ = [

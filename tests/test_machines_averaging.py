@@ -1,0 +1,157 @@
+"""Numerical averaging of any described machine (vibrosync.machines.averaging).
+
+References
+----------
+* Second implementation: vibrosync.analysis.averaging (hand-written right-hand side of the
+  paper's machine, its own fixed-step DOP853 loop and quadrature of the period means) on
+  the paper's machine built by vibrosync.machines.paper from the same Params and motors.
+* Simulation arbitrates: simulate_machine (adaptive DOP853, rtol 1e-8) on a machine that
+  is not the paper's, examples/machines/two-to-one.toml (one box, exciters at 1:2): the
+  locked phase difference it settles in, and whether a supply frequency just outside /
+  just inside the predicted locking range locks.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vibrosync.analysis.averaging import averaged_phase_dynamics, detune
+from vibrosync.errors import AveragingError
+from vibrosync.machines import load_machine, paper, simulate_machine
+from vibrosync.machines.averaging import MachineAveraging, machine_averaging
+from vibrosync.machines.motors import sized_motors
+from vibrosync.simulation import default_motors
+from vibrosync.simulation.result import LOCK_DRIFT_TOL
+from vibrosync.theory.params import preset
+
+TWO_PI = 2.0 * math.pi
+TWO_TO_ONE = Path(__file__).resolve().parent.parent / "examples" / "machines" / "two-to-one.toml"
+
+
+def _wrap(a: float) -> float:
+    return float(np.angle(np.exp(1j * a)))
+
+
+# ------------------------------------------------------------------ second implementation
+def test_paper_machine_curve_equals_the_existing_averaging():
+    # fig9 with jo = 0.02 kg*m^2 and the Table 2 Kloss motors without their own rotor, the
+    # machine of tests/test_averaging.py's realistic cases.  The two implementations solve
+    # the same equations (the generated right-hand side reproduces the hand-written one to
+    # round-off) with the same 256 fixed steps per period and Newton to 1e-10 in scaled
+    # units; they differ in the code that integrates (the generated module's stepper vs
+    # the averaging's own stage loop) and in the quadrature of the period mean of theta
+    # (trapezoidal rule on the step points vs the Runge-Kutta weights).  Measured: f
+    # agrees to 1.7e-10 Hz, the period to 1e-15 s, theta_c to 4e-10 rad; the tolerance
+    # 1e-8 Hz (2e-10 relative) leaves a factor 50 for round-off in Newton's last step.
+    p = preset("fig9", jo1=0.02, jo2=0.02)
+    motors = tuple(dataclasses.replace(m, rotor_inertia=0.0) for m in default_motors(p, "kloss"))
+    thetas = np.linspace(0.0, TWO_PI, 5, endpoint=False)
+    ref = averaged_phase_dynamics(p, motors=motors, thetas=thetas, check_stability=False)
+    new = machine_averaging(paper(p, motors=motors), motors=motors, thetas=thetas)
+    assert new.exciters == ("EB1", "EB2") and new.harmonics == (1, 3)
+    assert new.converged.all() and ref.converged.all()
+    assert np.allclose(np.mod(ref.theta_mean, TWO_PI), new.thetas, atol=1e-9, rtol=0)
+    assert np.max(np.abs(new.f_supply - ref.f_supply2)) < 1e-8
+    assert np.max(np.abs(new.period - ref.period)) < 1e-12
+    assert new.f_nominal == ref.f_nominal
+    assert abs(_wrap(new.theta_center - ref.theta_center)) < 1e-7
+    assert np.allclose(new.locked_range, ref.locked_range, atol=1e-8, rtol=0)
+
+
+# ------------------------------------------------------------------ simulation arbitrates
+@pytest.fixture(scope="module")
+def two_to_one():
+    machine = load_machine(TWO_TO_ONE)
+    res = machine_averaging(machine, thetas=np.linspace(0.0, TWO_PI, 24, endpoint=False))
+    return machine, res
+
+
+def _locked_phase(machine, f_fast: float, t_end: float = 30.0):
+    """(period mean of theta = 2 phi_slow - phi_fast over the last 5 s, its drift from a
+    line through the means of 1 s windows, net change of theta over the last 10 s)."""
+    slow, fast = sized_motors(machine)
+    sim = simulate_machine(machine, motors=(slow, detune(fast, f_fast)), t_end=t_end,
+                           sample_dt=1e-3).check()
+    th = 2.0 * sim.coordinate("slow.phi") - sim.coordinate("fast.phi")
+    w = float(np.mean(sim.coordinate("slow.dphi")[sim.t >= t_end - 5.0]))
+    period = TWO_PI / w
+    k = int(5.0 / period)  # whole base periods: the mean carries no ripple
+    sel = sim.t > t_end - k * period
+    mean = float(np.mod(np.mean(th[sel]), TWO_PI))
+    starts = np.arange(t_end - 5.0, t_end - 0.5, 1.0)
+    means = [np.mean(th[(sim.t >= a) & (sim.t < a + 1.0)]) for a in starts]
+    drift = float(np.polyfit(starts, means, 1)[0])
+    last = sim.t >= t_end - 10.0
+    return mean, drift, float(th[last][-1] - th[last][0])
+
+
+def test_two_to_one_has_a_locking_range_holding_its_own_motor(two_to_one):
+    machine, res = two_to_one
+    assert isinstance(res, MachineAveraging)
+    assert res.exciters == ("slow", "fast") and res.harmonics == (1, 2)
+    assert res.converged.all()
+    # the fit is trustworthy: its misfit is far below the range (measured 1.1e-5 Hz
+    # against a half-width of 0.567 Hz)
+    assert res.fit_rms < 1e-3 * res.half_width
+    lo, hi = res.locked_range
+    assert lo < res.f_nominal < hi
+    stable = [s for s in res.locked if s.stable]
+    assert len(stable) == 1 and len(res.locked) == 2
+    d = res.to_dict()
+    assert d["locked_range"] == [lo, hi] and d["locked"][0]["theta"] == res.locked[0].theta
+    assert res.units()["f_supply"] == "Hz"
+
+
+@pytest.mark.parametrize("where", ["center", "nominal"])
+def test_two_to_one_locks_where_the_averaging_says(two_to_one, where):
+    # Motor 'fast' at the centre of the predicted range (theta_c, the steepest branch)
+    # and at its own supply (the stable crossing).  Measured |theta_sim - theta_avg|:
+    # 4e-5 rad (centre), 9e-5 rad (nominal).  Tolerance 1e-3 rad: the fit's error (misfit
+    # 1.1e-5 Hz over |f'| >= 0.15 Hz/rad: 7e-5 rad), the state still relaxing at the end of
+    # the 30 s run (drift < 1e-4 rad/s), and the Adler picture's assumption of speeds
+    # relaxing faster than theta, each well below it.
+    machine, res = two_to_one
+    f = res.center if where == "center" else res.f_nominal
+    predicted = res.locked_theta(f)
+    if where == "center":
+        assert abs(_wrap(predicted - res.theta_center)) < 1e-9
+    else:
+        assert abs(_wrap(predicted - next(s.theta for s in res.locked if s.stable))) < 1e-9
+    mean, drift, _ = _locked_phase(machine, f)
+    assert abs(drift) < LOCK_DRIFT_TOL
+    assert abs(_wrap(mean - predicted)) < 1e-3
+
+
+@pytest.mark.parametrize("edge", ["low", "high"])
+@pytest.mark.parametrize("side", ["inside", "outside"])
+def test_two_to_one_locks_inside_the_range_and_slips_outside(two_to_one, edge, side):
+    # 10 % of the half-width inside / outside each edge of the predicted range.  Outside,
+    # theta slips (measured net change over the last 10 s: -6.1 rad above the range,
+    # +8.6 rad below); inside it locks at the predicted phase (measured within 1.2e-4 rad).
+    machine, res = two_to_one
+    lo, hi = res.locked_range
+    sign = 1.0 if side == "outside" else -1.0
+    f = hi + sign * 0.1 * res.half_width if edge == "high" else lo - sign * 0.1 * res.half_width
+    mean, drift, change = _locked_phase(machine, f)
+    if side == "outside":
+        assert math.isnan(res.locked_theta(f))
+        assert abs(change) > math.pi
+    else:
+        assert abs(drift) < LOCK_DRIFT_TOL and abs(change) < 0.5
+        assert abs(_wrap(mean - res.locked_theta(f))) < 1e-3
+
+
+def test_invalid_inputs_raise_one_line_errors():
+    machine = load_machine(TWO_TO_ONE)
+    with pytest.raises(AveragingError, match="Kloss or d-q"):
+        machine_averaging(machine, motors=sized_motors(machine.replace(exciters=tuple(
+            dataclasses.replace(e, motor="ideal") for e in machine.exciters))))
+    with pytest.raises(AveragingError, match="exactly two exciters"):
+        machine_averaging(machine.replace(exciters=machine.exciters[:1]))
+    with pytest.raises(AveragingError, match="harmonics"):
+        machine_averaging(machine, thetas=[0.0, 1.0])
