@@ -155,3 +155,20 @@ def test_invalid_inputs_raise_one_line_errors():
         machine_averaging(machine.replace(exciters=machine.exciters[:1]))
     with pytest.raises(AveragingError, match="harmonics"):
         machine_averaging(machine, thetas=[0.0, 1.0])
+
+
+def test_sync_of_a_machine_file_at_two_harmonics_prints_the_averaging(cli, two_to_one):
+    import json
+
+    _, res = two_to_one
+    r = cli("sync", "--machine", TWO_TO_ONE, "--json")
+    assert r.exit_code == 0, r.output + r.stderr
+    d = json.loads(r.stdout)
+    assert d["groups"] == []  # no two exciters share a harmonic: no first-order coupling
+    a = d["averaging"]
+    assert a["exciters"] == ["slow", "fast"] and a["harmonics"] == [1, 2]
+    assert a["locked_range"] == pytest.approx(list(res.locked_range), abs=1e-9)
+    assert [s["stable"] for s in a["locked"]] == [s.stable for s in res.locked]
+    t = cli("sync", "--machine", TWO_TO_ONE)
+    assert t.exit_code == 0 and "2 phi_slow - 1 phi_fast" in t.stdout
+    assert "lock 2 (stable)" in t.stdout

@@ -9,7 +9,10 @@ With ``--machine`` a command analyses the machine described in the file
   harmonic (phases 0 where nothing synchronizes): the path of every body's centre of mass
   (stroke, axis ratio, angle, peak acceleration in g) and every support's static and
   dynamic force into its body B (the ground);
-* ``sync``: every group's synchronous states, stability, capture range and torque;
+* ``sync``: every group's synchronous states, stability, capture range and torque; for
+  a machine of two exciters at different harmonics (no first-order coupling), the
+  numerical averaging instead (:func:`vibrosync.machines.averaging.machine_averaging`:
+  the second exciter's motor's locking range of supply frequency, its locked states);
 * ``simulate``: a run of the generated equations.  A machine laid out as the paper's
   (:func:`vibrosync.machines.paper_params`, e.g. ``examples/machines/paper-fig8.toml``)
   prints what ``--preset`` prints (the same digest keys, motors and warnings); any other
@@ -121,8 +124,10 @@ def sync(path: Path, config: Any, sets: Any, as_json: bool) -> None:
 
     m = _load(path)
     groups = synchronization(m)
+    avg = _averaging(m)
     if as_json:
-        print_json({"groups": [g.to_dict() for g in groups]})
+        print_json({"groups": [g.to_dict() for g in groups]}
+                   | ({} if avg is None else {"averaging": avg.to_dict()}))
         return
     rows: list[tuple[str, Any, str]] = []
     for g in groups:
@@ -138,7 +143,33 @@ def sync(path: Path, config: Any, sets: Any, as_json: bool) -> None:
                              "N*m"))
     if not groups:
         rows.append(("groups", "none: no two exciters share a harmonic", ""))
+    if avg is not None:
+        (a, b), (na, nb) = avg.exciters, avg.harmonics
+        g = math.gcd(na, nb)
+        rows.append(("averaging: theta", f"{nb // g} phi_{a} - {na // g} phi_{b}", "rad"))
+        rows.append((f"averaging: {b} supply f0", avg.f_nominal, "Hz"))
+        rows.append(("averaging: locking range", avg.locked_range, "Hz"))
+        rows.append(("averaging: theta_c", avg.theta_center, "rad"))
+        for k, st in enumerate(avg.locked):
+            tag = "stable" if st.stable else "unstable"
+            rows.append((f"averaging: lock {k + 1} ({tag})", st.theta, "rad"))
+        if not avg.locked:
+            rows.append(("averaging: locks", "none (f0 outside)", ""))
     print_table(f"synchronization of {m.name}", rows)
+
+
+def _averaging(m: Any) -> Any:
+    """The numerical averaging of a machine of two exciters at different harmonics with
+    Kloss or d-q motors (None otherwise)."""
+    if len(m.exciters) != 2 or m.exciters[0].harmonic == m.exciters[1].harmonic:
+        return None
+    from vibrosync.machines.averaging import machine_averaging
+    from vibrosync.machines.motors import sized_motors
+
+    motors = sized_motors(m)
+    if any(int(x.kind) not in (1, 2) for x in motors):
+        return None
+    return machine_averaging(m, motors=motors)
 
 
 def _kicks(m: Any, kick: list[str] | None, t_end: float) -> list[tuple[float, float]]:
