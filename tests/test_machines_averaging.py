@@ -38,24 +38,29 @@ def _wrap(a: float) -> float:
 
 
 # ------------------------------------------------------------------ second implementation
-def test_paper_machine_curve_equals_the_existing_averaging():
-    # fig9 with jo = 0.02 kg*m^2 and the Table 2 Kloss motors without their own rotor, the
-    # machine of tests/test_averaging.py's realistic cases.  The two implementations solve
+@pytest.mark.parametrize("kind", ["kloss", "dq"])
+def test_paper_machine_curve_equals_the_existing_averaging(kind):
+    # fig9 with jo = 0.02 kg*m^2 and the Table 2 motors (Kloss: without their own rotor,
+    # the machine of tests/test_averaging.py's realistic cases; d-q: with their electrical
+    # states).  The two implementations solve
     # the same equations (the generated right-hand side reproduces the hand-written one to
     # round-off) with the same 256 fixed steps per period and Newton to 1e-10 in scaled
     # units; they differ in the code that integrates (the generated module's stepper vs
     # the averaging's own stage loop) and in the quadrature of the period mean of theta
-    # (trapezoidal rule on the step points vs the Runge-Kutta weights).  Measured: f
-    # agrees to 1.7e-10 Hz, the period to 1e-15 s, theta_c to 4e-10 rad; the tolerance
-    # 1e-8 Hz (2e-10 relative) leaves a factor 50 for round-off in Newton's last step.
+    # (trapezoidal rule on the step points vs the Runge-Kutta weights).  Measured (Kloss
+    # at 6 thetas): f agrees to 1.7e-10 Hz, the period to 1e-15 s, theta_c to 4e-10 rad;
+    # (d-q at 5 thetas) f to 4e-12 Hz, the period to 3e-15 s.  The tolerance 1e-8 Hz
+    # (2e-10 relative) leaves a factor 50 for round-off in Newton's last step.
     p = preset("fig9", jo1=0.02, jo2=0.02)
-    motors = tuple(dataclasses.replace(m, rotor_inertia=0.0) for m in default_motors(p, "kloss"))
+    motors = default_motors(p, kind)
+    if kind == "kloss":
+        motors = tuple(dataclasses.replace(m, rotor_inertia=0.0) for m in motors)
     thetas = np.linspace(0.0, TWO_PI, 5, endpoint=False)
     ref = averaged_phase_dynamics(p, motors=motors, thetas=thetas, check_stability=False)
     new = machine_averaging(paper(p, motors=motors), motors=motors, thetas=thetas)
     assert new.exciters == ("EB1", "EB2") and new.harmonics == (1, 3)
     assert new.converged.all() and ref.converged.all()
-    assert np.allclose(np.mod(ref.theta_mean, TWO_PI), new.thetas, atol=1e-9, rtol=0)
+    assert max(abs(_wrap(a - b)) for a, b in zip(ref.theta_mean, new.thetas, strict=True)) < 1e-9
     assert np.max(np.abs(new.f_supply - ref.f_supply2)) < 1e-8
     assert np.max(np.abs(new.period - ref.period)) < 1e-12
     assert new.f_nominal == ref.f_nominal
