@@ -1,8 +1,9 @@
 """Benchmark of many runs in one compiled multi-threaded call (``simulate_batch``).
 
 Run as ``python benchmarks/bench_batch.py [--points 64] [--t-end 40] [--threads 1,2]
-[--sweep] [--dask]``.  The scenario of issue 12: 64 runs of the fig8 machine (default Kloss motors
-sized to each point, pi/2 kick on EB2 at 20 s, 40 s) over kpsi1 = 3e4 ... 7e4 N*m/rad.
+[--sample-dt 1e-3] [--breakdown] [--sweep] [--dask]``.  The scenario of issue 12: 64
+runs of the fig8 machine (default Kloss motors sized to each point, pi/2 kick on EB2 at
+20 s, 40 s) over kpsi1 = 3e4 ... 7e4 N*m/rad.
 Prints, in one run of this script:
 
 * the set-up (motor sizing, steady start: Python, serial) per point;
@@ -11,26 +12,72 @@ Prints, in one run of this script:
 * ``simulate`` in a loop over the same points (the serial reference), and the summaries
   (``SimulationResult.summary()``, Python) per run;
 * with ``--sweep``: the same points through ``vibrosync.sweep`` with a local pool of 2
-  processes (``SimulationPoint``, one ``simulate`` per point: the path of today);
+  processes (``SimulationPoint``: each task's points in one ``simulate_batch`` call with
+  one thread);
 * with ``--dask``: the same points in chunks of 8 on a Dask ``LocalCluster`` of 1 and 2
   worker processes (one thread each; each task is one ``simulate_batch`` call with one
   thread), warm workers, and the speed-up.
 
+With ``--breakdown`` also: 2 threads with Numba's static schedule (equal contiguous
+shares), with 10 ms sampling, and 1 and 2 threads with NumPy's own allocation of the
+sample array (transparent huge pages).  Every line gives the wall time, the integration
+time, the process's CPU time and its system part, the wall time of each call, and the
+share of the machine's CPU time stolen by the hypervisor.
+
 Each figure is printed beside the issue's (64 runs on 2 cores: 32.9 ms per run through
 ``sweep`` with 2 worker processes; a C DOP853 with OpenMP: 7.0 ms per run; target 12 ms
-per run).  Timings on this shared 2-core machine drift by +-20 % between processes:
-compare figures of one run.  Medians over ``--repeat`` calls.
+per run).  Medians over ``--repeat`` calls.  The machine is shared: compare figures of
+one run, and read the CPU time beside the wall time.
 
-The figures are noisy here: with 1 ms sampling the 64 runs hold 370 MB of samples, and
-calls that allocate that much vary by up to 2x on this virtual machine (the first touch
-of fresh memory in a process alone costs seconds); with ``sample_dt=0.01`` the same calls
-repeat within 10 %.  Sweeps should call ``simulate_batch`` per chunk of points.  The
-closing note of docs/PERFORMANCE.md quotes measured figures with this command.
+Findings (``python3 benchmarks/bench_batch.py --repeat 3 --breakdown --sweep --dask``,
+this 2-core virtual machine shared with other jobs, load average 1.1 to 2.8, 13:38 UTC;
+ms per run, medians of 3 calls):
+
+* The erratic results (the 1-thread anomaly) were system time, not integration: NumPy
+  asks for transparent huge pages for arrays of 4 MB or more, and this kernel compacts
+  memory on the first touch of such pages (``transparent_hugepage/defrag`` = madvise).
+  With NumPy's allocation the 64 runs took 55.1 (1 thread) and 87.1 (2 threads) ms per
+  run, of it 14.9 and 70.3 ms of system time per run, varying from call to call; with
+  the sample array in base pages (``simulation.core.sample_array``, ``MADV_NOHUGEPAGE``)
+  44.1 and 42.4 ms, of it 3.2 and 3.7 ms.  A loop of ``simulate`` over the same points
+  (user and system time from ``getrusage``, measured apart from this script) showed the
+  same: 1.6 to 48 ms of system time per run before, 2.5 to 3.7 after.
+* Per-run work in the batch is that of a single run: 1 thread 44.1 ms per run (CPU
+  42.4), a ``simulate`` loop 44.4 (CPU 44.4).  Sampling at 1 ms (dense output for every
+  step that holds a sample, the polynomial and the torques at 40 000 samples, 5.8 MB
+  written) costs about 10 ms of CPU per run: 2 threads with 10 ms sampling use 32.3 ms
+  of CPU per run against 42.9 at 1 ms.  Python per run outside the compiled call: the
+  set-up 6.2 ms per new point (sizing the motors, operating speeds, steady start, the
+  chains' eigenvalues: now remembered for recent points, which repeated calls of the
+  same points use), the result's Dataset, and ``summary()`` 5.9 ms.
+* Threads: the median call on 2 threads took 42.4 ms per run with 42.9 ms of CPU per
+  run, i.e. one core's worth: the other core was busy with other jobs; the best call took
+  24.9 ms per run (18.1 with 10 ms sampling).  Handing runs out one at a time (Numba
+  parallel chunk size 1) against equal contiguous shares: 42.4 vs 43.5 ms per run, the
+  same within the noise here (the upper half of kpsi1 needs 9 % more right-hand sides;
+  2 of the 64 runs stall and end early).
+* 12 ms per run is out of reach on this machine: one run needs 426 534 right-hand sides
+  at 81 ns each (docs/PERFORMANCE.md), 34.5 ms of CPU, so 17.3 ms per run on two fully
+  available cores before any sampling, and about 21 ms with the 1 ms samples.  The C
+  reference's 7.0 ms comes from 207 086 right-hand sides at 67 ns (13.9 ms per run on one
+  core): the gap is the number of steps (the integrator), not the batching.
+* Dask ``LocalCluster``, 1 vs 2 worker processes of one thread, chunks of 8 (one
+  ``simulate_batch`` call with one thread per task), workers warmed one by one with
+  ``client.run`` (mapped warm-up tasks can all land on one worker, which left the other
+  worker loading the compiled code, about 1 s, inside the timed region): 67.5 vs 70.9
+  ms per run (0.95x) in the run above, where even two threads of one process got one
+  core; 79.1 vs 37.5 ms per run (2.11x) in a run at 13:34 UTC (load average 3.0) where
+  the second core was free.  Eight tasks of 8 runs on 2 workers are 4 rounds: the
+  granularity costs little; what decides is whether a second core is there.
+* The sweep with a pool of 2 processes (now one ``simulate_batch`` call per task of 4
+  points, one thread each): 56.3 ms per run above, 28.7 at 13:34.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import resource
 import statistics
 import time
 
@@ -39,6 +86,18 @@ import numpy as np
 ISSUE_SWEEP_MS = 32.9  # 64 runs, 2 worker processes, per run (issue 12)
 ISSUE_C_MS = 7.0  # C DOP853 + OpenMP, 2 cores, per run (issue 12)
 TARGET_MS = 12.0
+
+
+def _cpu_stat() -> tuple[float, float]:
+    """(steal, total) CPU time of the whole machine in s since boot (Linux /proc/stat; the
+    time the hypervisor gave this VM's CPUs to others is "steal")."""
+    try:
+        with open("/proc/stat") as f:
+            vals = [float(v) for v in f.readline().split()[1:]]
+    except OSError:
+        return float("nan"), float("nan")
+    hz = 100.0
+    return vals[7] / hz if len(vals) > 7 else float("nan"), sum(vals[:8]) / hz
 
 
 def _median_call(fn, repeat):
@@ -86,7 +145,8 @@ def main() -> None:
                    sample_dt=args.sample_dt)
     N = len(points)
     print(f"{N} runs of fig8, {args.t_end:g} s, kpsi1 3e4..7e4, default Kloss motors, "
-          f"method {args.method!r}; Numba threads available: {numba.config.NUMBA_NUM_THREADS}")
+          f"method {args.method!r}, sample_dt {args.sample_dt:g} s; Numba threads available: "
+          f"{numba.config.NUMBA_NUM_THREADS}; load average {os.getloadavg()[0]:.1f}")
 
     S.simulate_batch(points[:2], **dict(options, t_end=0.01, events=()))  # compile / load
 
@@ -112,30 +172,54 @@ def main() -> None:
     # (label, threads, parallel chunk size, sample_dt)
     configs = [(f"{th} thread(s)", th, B.PARALLEL_CHUNKSIZE, args.sample_dt)
                for th in thread_counts]
+    from vibrosync.simulation import core as C
+
+    small_pages = C._SMALL_PAGES_FROM
+    configs = [(*c, small_pages) for c in configs]
     if args.breakdown:
         th = max(thread_counts)
-        configs += [(f"{th} threads, static schedule", th, 0, args.sample_dt),
-                    (f"{th} threads, 10 ms sampling", th, B.PARALLEL_CHUNKSIZE, 0.01)]
+        configs += [(f"{th} threads, static schedule", th, 0, args.sample_dt, small_pages),
+                    (f"{th} threads, 10 ms sampling", th, B.PARALLEL_CHUNKSIZE, 0.01,
+                     small_pages),
+                    (f"{th} threads, NumPy's huge pages", th, B.PARALLEL_CHUNKSIZE,
+                     args.sample_dt, 1 << 62),
+                    ("1 thread(s), NumPy's huge pages", 1, B.PARALLEL_CHUNKSIZE,
+                     args.sample_dt, 1 << 62)]
     default_chunk = B.PARALLEL_CHUNKSIZE
-    times = {c[0]: ([], []) for c in configs}
+    times = {c[0]: ([], [], [], [], []) for c in configs}
     for _ in range(args.repeat):
-        for label, th, chunk, dt in configs:
+        for label, th, chunk, dt, pages in configs:
             B.PARALLEL_CHUNKSIZE = chunk
-            tic = time.perf_counter()
+            C._SMALL_PAGES_FROM = pages
+            steal0, total0 = _cpu_stat()
+            sys0 = resource.getrusage(resource.RUSAGE_SELF).ru_stime
+            tic, cpu = time.perf_counter(), time.process_time()
             runs = S.simulate_batch(points, threads=th, **dict(options, sample_dt=dt))
             times[label][0].append(time.perf_counter() - tic)
+            times[label][2].append(time.process_time() - cpu)
+            times[label][4].append(resource.getrusage(resource.RUSAGE_SELF).ru_stime - sys0)
+            steal1, total1 = _cpu_stat()
+            times[label][3].append((steal1 - steal0) / max(total1 - total0, 1e-9))
             times[label][1].append(sum(r.stats.wall_s for r in runs))
             del runs
     B.PARALLEL_CHUNKSIZE = default_chunk
+    C._SMALL_PAGES_FROM = small_pages
     runs = S.simulate_batch(points, **options)
     st = [r.status for r in runs]
     steps = statistics.median(r.stats.n_steps for r in runs)
     results = {}
     for label, *_ in configs:
         wall, integ = statistics.median(times[label][0]), statistics.median(times[label][1])
+        cpu = statistics.median(times[label][2])
+        steal = statistics.median(times[label][3])
+        sys_t = statistics.median(times[label][4])
+        spread = [round(w / N * 1e3, 1) for w in times[label][0]]
         results[label] = (wall, integ)
         print(f"simulate_batch, {label:29s}: {wall / N * 1e3:6.2f} ms per run "
-              f"(integration {integ / N * 1e3:6.2f} ms per run; median {steps:.0f} steps; "
+              f"(integration {integ / N * 1e3:6.2f} ms per run; CPU time of the process "
+              f"{cpu / N * 1e3:6.2f} ms per run, of it sys {sys_t / N * 1e3:5.2f}; calls "
+              f"{spread} ms per run; steal "
+              f"{steal:.0%} of the machine's CPU time; median {steps:.0f} steps; "
               f"{st.count('ok')}/{N} ok)  issue: {ISSUE_SWEEP_MS} ms (sweep, 2 processes), "
               f"C {ISSUE_C_MS} ms, target {TARGET_MS} ms -> "
               f"{ISSUE_SWEEP_MS / (wall / N * 1e3):.2f}x the issue's sweep")
@@ -145,8 +229,12 @@ def main() -> None:
               f"integration {results[one][1] / results[two][1]:.2f}x")
 
     del runs
+    cpu = time.process_time()
     loop, runs = _median_call(lambda: [S.simulate(p, **options) for p in points], 1)
-    print(f"simulate in a loop (1 core)   : {loop / N * 1e3:6.2f} ms per run")
+    cpu = time.process_time() - cpu
+    integ = sum(r.stats.wall_s for r in runs)
+    print(f"simulate in a loop (1 core)   : {loop / N * 1e3:6.2f} ms per run (integration "
+          f"{integ / N * 1e3:6.2f} ms per run; CPU time {cpu / N * 1e3:6.2f} ms per run)")
     t_sum, _ = _median_call(lambda: [r.summary() for r in runs], 1)
     print(f"summary() of the results      : {t_sum / N * 1e3:6.2f} ms per run (Python)")
 

@@ -43,6 +43,7 @@ from vibrosync.simulation.core import (
     _finish,
     _prepare,
     _Run,
+    sample_array,
     simulate_options,
 )
 from vibrosync.simulation.events import _apply_kick
@@ -188,7 +189,7 @@ def _integrate_group(runs: list[_Run], integrate_many: Any) -> list[SimulationRe
     Y = np.stack([r.y0 for r in runs])
     T = np.zeros(N)
     CTRL = np.zeros((N, PAD))
-    OUT = np.empty((N, t_out.size, n + 2))
+    OUT = sample_array((N, t_out.size, n + 2))
     KOUT = np.zeros(N, dtype=np.int64)
     LIMITS = np.stack([limits(r.pair) for r in runs])
     WINDOWS = np.zeros((N, PAD))

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import inspect
 import math
+import mmap
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
@@ -389,7 +390,7 @@ def _prepare(params: Params, *, motors: Any, t_end: float, events: Sequence[Kick
 
     t_out = sample_times(t_end, sample_dt)
     # rows [0, k_out) are written by the backend
-    out = np.empty((t_out.size, n + 2)) if allocate else None
+    out = sample_array((t_out.size, n + 2)) if allocate else None
     options = {
         "backend": backend, "method": method, "rtol": rtol, "atol": atol,
         "exact_rotation": bool(exact_rotation), "mount": mount, "sample_dt": sample_dt,
@@ -400,6 +401,34 @@ def _prepare(params: Params, *, motors: Any, t_end: float, events: Sequence[Kick
     return _Run(params, pair, n_states, y0, machine, P, t_end, t_out, out,
                 sorted(events, key=lambda k: k.t), rtol, atol, max_step, bool(exact_rotation),
                 mount, method, options)
+
+
+#: Sample arrays from this size on get pages of the base size (see :func:`sample_array`).
+_SMALL_PAGES_FROM = 4 << 20
+
+
+def sample_array(shape: tuple[int, ...]) -> np.ndarray:
+    """An uninitialised float64 array for a run's samples, in memory pages of the base size.
+
+    NumPy asks the kernel for transparent huge pages for arrays of 4 MB or more
+    (``madvise(MADV_HUGEPAGE)``); where the kernel then compacts memory on the first touch
+    of each page (``/sys/kernel/mm/transparent_hugepage/defrag`` = madvise, as on this
+    project's virtual machines), writing the samples of a 40 s run (5.8 MB at 1 ms) cost
+    from 2 to 48 ms of system time per run, varying from call to call, against 2-3 ms
+    with base pages (benchmarks/bench_batch.py, "sys").  The samples are written once,
+    in order, so huge pages gain nothing here: the array is an anonymous mapping marked
+    ``MADV_NOHUGEPAGE`` (freed with the array).  Small arrays, and systems without
+    ``madvise``, use ``np.empty``.
+    """
+    nbytes = int(np.prod(shape)) * 8
+    if nbytes < _SMALL_PAGES_FROM or not hasattr(mmap, "MADV_NOHUGEPAGE"):
+        return np.empty(shape)
+    buf = mmap.mmap(-1, nbytes)
+    try:
+        buf.madvise(mmap.MADV_NOHUGEPAGE)
+    except OSError:  # not supported by this kernel: the pages are what they are
+        pass
+    return np.frombuffer(buf, dtype=float).reshape(shape)
 
 
 def sample_times(t_end: float, sample_dt: float) -> np.ndarray:
