@@ -151,6 +151,29 @@ def test_two_to_one_locks_inside_the_range_and_slips_outside(two_to_one, edge, s
         assert abs(_wrap(mean - res.locked_theta(f))) < 1e-3
 
 
+def test_one_to_one_linear_screen_locks_where_the_averaging_says():
+    # 1:1 (theta = phi_i - phi_j), examples/machines/linear-screen.toml with its sized
+    # motors: the stable crossing at motor-2's own supply against the simulated lock
+    # (simulate_machine's phase_locks: phi_2 - phi_1 = -theta, mean over whole periods).
+    # Measured: averaging 4.646655 rad, simulation 4.646763 rad (1.1e-4 rad, the fit's
+    # error: misfit 1.0e-4 Hz over |f'| = 0.88 Hz/rad); tolerance 1e-3 rad.  Blekhman's
+    # first-order state (balanced motors, linear body response) is 4.684 rad: the same
+    # state, 0.04 rad off (tolerance 0.1 rad).
+    from vibrosync.machines import synchronization
+
+    machine = load_machine(TWO_TO_ONE.parent / "linear-screen.toml")
+    res = machine_averaging(machine, thetas=np.linspace(0.0, TWO_PI, 24, endpoint=False))
+    assert res.converged.all() and res.harmonics == (1, 1)
+    predicted = res.locked_theta(res.f_nominal)
+    sim = simulate_machine(machine, t_end=20.0).check()
+    (lock,) = sim.phase_locks(15.0, 20.0)
+    assert lock.locked
+    assert abs(_wrap(-lock.mean - predicted)) < 1e-3
+    (group,) = synchronization(machine)
+    (state,) = [st for st in group.states if st.stable]
+    assert abs(_wrap(state.phases[0] - state.phases[1] - predicted)) < 0.1
+
+
 def test_invalid_inputs_raise_one_line_errors():
     machine = load_machine(TWO_TO_ONE)
     with pytest.raises(AveragingError, match="Kloss or d-q"):
