@@ -116,7 +116,7 @@ def test_two_to_one_has_a_locking_range_holding_its_own_motor(two_to_one):
 def test_two_to_one_locks_where_the_averaging_says(two_to_one, where):
     # Motor 'fast' at the centre of the predicted range (theta_c, the steepest branch)
     # and at its own supply (the stable crossing).  Measured |theta_sim - theta_avg|:
-    # 4e-5 rad (centre), 9e-5 rad (nominal).  Tolerance 1e-3 rad: the fit's error (misfit
+    # 1.7e-5 rad (centre), 5.7e-5 rad (nominal).  Tolerance 1e-3 rad: the fit's error (misfit
     # 1.1e-5 Hz over |f'| >= 0.15 Hz/rad: 7e-5 rad), the state still relaxing at the end of
     # the 30 s run (drift < 1e-4 rad/s), and the Adler picture's assumption of speeds
     # relaxing faster than theta, each well below it.
@@ -137,7 +137,7 @@ def test_two_to_one_locks_where_the_averaging_says(two_to_one, where):
 def test_two_to_one_locks_inside_the_range_and_slips_outside(two_to_one, edge, side):
     # 10 % of the half-width inside / outside each edge of the predicted range.  Outside,
     # theta slips (measured net change over the last 10 s: -6.1 rad above the range,
-    # +8.6 rad below); inside it locks at the predicted phase (measured within 1.2e-4 rad).
+    # +8.6 rad below); inside it locks at the predicted phase (measured within 3.2e-5 rad).
     machine, res = two_to_one
     lo, hi = res.locked_range
     sign = 1.0 if side == "outside" else -1.0
