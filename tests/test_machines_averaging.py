@@ -47,10 +47,11 @@ def test_paper_machine_curve_equals_the_existing_averaging(kind):
     # round-off) with the same 256 fixed steps per period and Newton to 1e-10 in scaled
     # units; they differ in the code that integrates (the generated module's stepper vs
     # the averaging's own stage loop) and in the quadrature of the period mean of theta
-    # (trapezoidal rule on the step points vs the Runge-Kutta weights).  Measured (Kloss
-    # at 6 thetas): f agrees to 1.7e-10 Hz, the period to 1e-15 s, theta_c to 4e-10 rad;
-    # (d-q at 5 thetas) f to 4e-12 Hz, the period to 3e-15 s.  The tolerance 1e-8 Hz
-    # (2e-10 relative) leaves a factor 50 for round-off in Newton's last step.
+    # (trapezoidal rule on the step points vs the Runge-Kutta weights).  Measured at these
+    # 5 thetas: f agrees to 1.8e-12 Hz (Kloss) / 4.3e-12 Hz (d-q), the period to 4e-15 /
+    # 1.1e-14 s, theta_c to 3e-13 / 5.6e-10 rad; on a 6-point grid (Kloss) the worst point
+    # differs by 1.7e-10 Hz, Newton stopping at 1e-10 scaled on either side.  The
+    # tolerance 1e-8 Hz (2e-10 relative) leaves a factor 50 over that.
     p = preset("fig9", jo1=0.02, jo2=0.02)
     motors = default_motors(p, kind)
     if kind == "kloss":
