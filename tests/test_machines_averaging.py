@@ -47,10 +47,11 @@ def test_paper_machine_curve_equals_the_existing_averaging(kind):
     # round-off) with the same 256 fixed steps per period and Newton to 1e-10 in scaled
     # units; they differ in the code that integrates (the generated module's stepper vs
     # the averaging's own stage loop) and in the quadrature of the period mean of theta
-    # (trapezoidal rule on the step points vs the Runge-Kutta weights).  Measured (Kloss
-    # at 6 thetas): f agrees to 1.7e-10 Hz, the period to 1e-15 s, theta_c to 4e-10 rad;
-    # (d-q at 5 thetas) f to 4e-12 Hz, the period to 3e-15 s.  The tolerance 1e-8 Hz
-    # (2e-10 relative) leaves a factor 50 for round-off in Newton's last step.
+    # (trapezoidal rule on the step points vs the Runge-Kutta weights).  Measured at these
+    # 5 thetas: f agrees to 1.8e-12 Hz (Kloss) / 4.3e-12 Hz (d-q), the period to 4e-15 /
+    # 1.1e-14 s, theta_c to 3e-13 / 5.6e-10 rad; on a 6-point grid (Kloss) the worst point
+    # differs by 1.7e-10 Hz, Newton stopping at 1e-10 scaled on either side.  The
+    # tolerance 1e-8 Hz (2e-10 relative) leaves a factor 50 over that.
     p = preset("fig9", jo1=0.02, jo2=0.02)
     motors = default_motors(p, kind)
     if kind == "kloss":
@@ -116,7 +117,7 @@ def test_two_to_one_has_a_locking_range_holding_its_own_motor(two_to_one):
 def test_two_to_one_locks_where_the_averaging_says(two_to_one, where):
     # Motor 'fast' at the centre of the predicted range (theta_c, the steepest branch)
     # and at its own supply (the stable crossing).  Measured |theta_sim - theta_avg|:
-    # 4e-5 rad (centre), 9e-5 rad (nominal).  Tolerance 1e-3 rad: the fit's error (misfit
+    # 1.7e-5 rad (centre), 5.7e-5 rad (nominal).  Tolerance 1e-3 rad: the fit's error (misfit
     # 1.1e-5 Hz over |f'| >= 0.15 Hz/rad: 7e-5 rad), the state still relaxing at the end of
     # the 30 s run (drift < 1e-4 rad/s), and the Adler picture's assumption of speeds
     # relaxing faster than theta, each well below it.
@@ -137,7 +138,7 @@ def test_two_to_one_locks_where_the_averaging_says(two_to_one, where):
 def test_two_to_one_locks_inside_the_range_and_slips_outside(two_to_one, edge, side):
     # 10 % of the half-width inside / outside each edge of the predicted range.  Outside,
     # theta slips (measured net change over the last 10 s: -6.1 rad above the range,
-    # +8.6 rad below); inside it locks at the predicted phase (measured within 1.2e-4 rad).
+    # +8.6 rad below); inside it locks at the predicted phase (measured within 3.2e-5 rad).
     machine, res = two_to_one
     lo, hi = res.locked_range
     sign = 1.0 if side == "outside" else -1.0
@@ -149,6 +150,29 @@ def test_two_to_one_locks_inside_the_range_and_slips_outside(two_to_one, edge, s
     else:
         assert abs(drift) < LOCK_DRIFT_TOL and abs(change) < 0.5
         assert abs(_wrap(mean - res.locked_theta(f))) < 1e-3
+
+
+def test_one_to_one_linear_screen_locks_where_the_averaging_says():
+    # 1:1 (theta = phi_i - phi_j), examples/machines/linear-screen.toml with its sized
+    # motors: the stable crossing at motor-2's own supply against the simulated lock
+    # (simulate_machine's phase_locks: phi_2 - phi_1 = -theta, mean over whole periods).
+    # Measured: averaging 4.646655 rad, simulation 4.646763 rad (1.1e-4 rad, the fit's
+    # error: misfit 1.0e-4 Hz over |f'| = 0.88 Hz/rad); tolerance 1e-3 rad.  Blekhman's
+    # first-order state (balanced motors, linear body response) is 4.684 rad: the same
+    # state, 0.04 rad off (tolerance 0.1 rad).
+    from vibrosync.machines import synchronization
+
+    machine = load_machine(TWO_TO_ONE.parent / "linear-screen.toml")
+    res = machine_averaging(machine, thetas=np.linspace(0.0, TWO_PI, 24, endpoint=False))
+    assert res.converged.all() and res.harmonics == (1, 1)
+    predicted = res.locked_theta(res.f_nominal)
+    sim = simulate_machine(machine, t_end=20.0).check()
+    (lock,) = sim.phase_locks(15.0, 20.0)
+    assert lock.locked
+    assert abs(_wrap(-lock.mean - predicted)) < 1e-3
+    (group,) = synchronization(machine)
+    (state,) = [st for st in group.states if st.stable]
+    assert abs(_wrap(state.phases[0] - state.phases[1] - predicted)) < 0.1
 
 
 def test_invalid_inputs_raise_one_line_errors():
