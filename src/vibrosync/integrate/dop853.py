@@ -165,27 +165,23 @@ def _test_problem(t, y, dy, te):  # pragma: no cover - compiled
     te[1] = 0.0
 
 
-@numba.njit(cache=True, nogil=True)
-def rhs(system, t, y, P, kinds, mp1, mp2, dy, te):  # pragma: no cover - compiled
-    """Right-hand side of the chosen system (SYSTEM_MACHINE, SYSTEM_TEST, SYSTEM_FAST; for
-    SYSTEM_FAST, P is :func:`vibrosync.machine.fast_rhs.pack_fast`'s vector)."""
-    if system == SYSTEM_FAST:
-        fast_rhs(t, y, P, dy, te)
-    elif system == SYSTEM_MACHINE:
-        machine_rhs(t, y, P, kinds, mp1, mp2, dy, te)
-    else:
-        _test_problem(t, y, dy, te)
-
-
 @numba.njit(cache=True, nogil=True, inline="always")
 def _eval(system, t, y, P, kinds, mp1, mp2, dy, te):  # pragma: no cover - compiled
-    """rhs() inlined: the stepper calls the right-hand side directly (one call level)."""
+    """Right-hand side of the chosen system (SYSTEM_MACHINE, SYSTEM_TEST, SYSTEM_FAST; for
+    SYSTEM_FAST, P is :func:`vibrosync.machine.fast_rhs.pack_fast`'s vector), inlined
+    into its callers: the stepper calls the right-hand side directly (one call level)."""
     if system == SYSTEM_FAST:
         fast_rhs(t, y, P, dy, te)
     elif system == SYSTEM_MACHINE:
         machine_rhs(t, y, P, kinds, mp1, mp2, dy, te)
     else:
         _test_problem(t, y, dy, te)
+
+
+@numba.njit(cache=True, nogil=True)
+def rhs(system, t, y, P, kinds, mp1, mp2, dy, te):  # pragma: no cover - compiled
+    """:func:`_eval` as a function of its own (callable from Python)."""
+    _eval(system, t, y, P, kinds, mp1, mp2, dy, te)
 
 
 @numba.njit(cache=True, nogil=True)
