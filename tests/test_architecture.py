@@ -45,7 +45,8 @@ LAYERS: dict[str, int] = {
     "vibrosync.machines.sync": 2,
     "vibrosync.machines.motors": 2,
     "vibrosync.machines.equations": 2,
-    # 3: the stepper of generated machines and the module generator
+    # 3: the system block of generated machines (the one stepper's hooks) and the module
+    # generator
     "vibrosync.machines.stepper": 3,
     "vibrosync.machines.compiled": 3,
     "vibrosync.machines.simulate": 4,

@@ -192,9 +192,10 @@ def test_structure_decides_the_code_values_do_not():
 
 
 def test_stepper_template_integrates_its_test_problem():
-    # The template itself (system block = y'' = -w^2 y): 8th-order accurate, dense output
-    # at the samples, te written at every sample.
-    from vibrosync.machines import stepper
+    # The one stepper with the generated machines' system block around its own test
+    # problem (y'' = -w^2 y): 8th-order accurate, dense output at the samples, te written
+    # at every sample.
+    from vibrosync.machines import compiled
 
     w = 3.0
     P = np.array([w])
@@ -204,9 +205,10 @@ def test_stepper_template_integrates_its_test_problem():
     out = np.full((41, 3), np.nan)
     y = np.array([1.0, 0.0])
     stats = np.zeros(5, dtype=np.int64)
-    status, t, k = stepper.integrate(y, 0.0, 2.0, 2.0, P, kinds, MP, 1e-12, 1e-14, np.zeros(2),
-                                     math.inf, 0.0, t_out, out, 0, np.array([1e9, 1e9, 0, 0]),
-                                     np.zeros(2), 10**6, stats)
+    mod = compiled.load_template()
+    status, t, k = mod.integrate(y, 0.0, 2.0, 2.0, P, kinds, MP, 1e-12, 1e-14, np.zeros(2),
+                                 math.inf, 0.0, t_out, out, 0, np.array([1e9, 1e9, 0, 0]),
+                                 np.zeros(2), 10**6, stats)
     assert (status, t, k) == (0, 2.0, 41)
     assert out[:, 0] == pytest.approx(np.cos(w * t_out), abs=1e-10)
     assert out[:, 2] == pytest.approx(w * t_out, abs=1e-12)

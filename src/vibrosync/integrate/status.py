@@ -1,6 +1,6 @@
 """Outcome codes of the compiled integrator, with the status and message each stands for.
 
-The compiled stepper (:mod:`vibrosync.integrate.dop853`) returns an integer code (Numba
+The compiled stepper (:mod:`vibrosync.integrate.stepper`) returns an integer code (Numba
 code returns no Python objects); :class:`Status` names every code once, with the run
 status the simulator reports ("ok", "nonfinite", "diverged", "stalled") and the message
 template that explains it.
@@ -10,11 +10,19 @@ from __future__ import annotations
 
 from enum import IntEnum
 
-__all__ = ["Status"]
+__all__ = [
+    "Status",
+    "STATUS_OK",
+    "STATUS_NONFINITE",
+    "STATUS_DIVERGED",
+    "STATUS_STEP_UNDERFLOW",
+    "STATUS_STALLED",
+    "STATUS_MAX_STEPS",
+]
 
 
 class Status(IntEnum):
-    """Integrator outcome (the ``status`` code of :func:`vibrosync.integrate.dop853.integrate`)."""
+    """Integrator outcome (the ``status`` code of :func:`vibrosync.integrate.stepper.integrate`)."""
 
     OK = 0
     NONFINITE = 1
@@ -55,3 +63,11 @@ _TEMPLATES = {
                     "periods below {pct} % of synchronous",
     Status.MAX_STEPS: "step budget of {max_steps} steps exhausted",
 }
+
+# the codes as plain ints: compile-time constants of the compiled stepper
+STATUS_OK = int(Status.OK)
+STATUS_NONFINITE = int(Status.NONFINITE)
+STATUS_DIVERGED = int(Status.DIVERGED)
+STATUS_STEP_UNDERFLOW = int(Status.STEP_UNDERFLOW)
+STATUS_STALLED = int(Status.STALLED)
+STATUS_MAX_STEPS = int(Status.MAX_STEPS)

@@ -10,11 +10,17 @@ Structure`:
   host's block, the same elimination the paper machine's hand-written right-hand side
   does); motors through :mod:`vibrosync.machine.motor_kernels`; an ideal drive's row
   and column are removed (phi'' = 0) and its torque is b . z'' - F_phi;
-* ``torques``, ``rhs_loop`` and ``integrate``: the stepper of
-  :mod:`vibrosync.machines.stepper` compiled with that right-hand side.
+* ``torques`` and ``rhs_loop``, and ``integrate(y, t0, t1, t_pause, P, kinds, MP, rtol,
+  atol, ctrl, max_step, fixed_step, t_out, out, k_out, limits, stall_window, max_steps,
+  stats)``: the package's one stepper loop (:mod:`vibrosync.integrate.stepper`, the
+  contract of :func:`vibrosync.integrate.dop853.integrate`) compiled with that
+  right-hand side, through the system block of :mod:`vibrosync.machines.stepper`, its
+  scratch allocated once per call.
 
-The module is written once per structure (and per version of the generator, the stepper
-template and the compiled files they inline) to ``$VIBROSYNC_CACHE_DIR`` (default
+The module text (:func:`source`) is the stepper's text with its system block replaced
+by the hooks of :mod:`vibrosync.machines.stepper`, whose machine block is replaced by the
+generated code.  It is written once per structure (and per version of the generator, the
+stepper and the compiled files they inline) to ``$VIBROSYNC_CACHE_DIR`` (default
 ``~/.cache/vibrosync/machines``) and Numba caches its machine code beside it, so a second
 process pays neither the SymPy derivation nor the compilation.  State layout: q (3 per
 body, then the phases), q', then the motors' electrical states (``kinds`` holds their
@@ -34,12 +40,28 @@ from typing import Any
 
 from vibrosync.machines.equations import Structure, derive
 
-__all__ = ["load", "source", "cache_dir", "GENERATOR_VERSION"]
+__all__ = ["load", "load_template", "source", "instantiate", "cache_dir", "GENERATOR_VERSION"]
 
 #: Bumped when the generated code changes shape (part of the cache key).
-GENERATOR_VERSION = 1
-_MARK_BEGIN = "# --- system: begin"
-_MARK_END = "# --- system: end"
+GENERATOR_VERSION = 2
+_HOOKS_MARKS = ("# --- hooks: begin", "# --- hooks: end")
+_MACHINE_MARKS = ("# --- machine: begin", "# --- machine: end")
+#: The entry point with the machine's arguments, after the stepper's text (the stepper
+#: loop is ``integrate`` until this rebinds the name).
+_ENTRY = '''
+
+_stepper = integrate
+
+
+@numba.njit(cache=True, nogil=True)
+def integrate(y, t0, t1, t_pause, P, kinds, MP, rtol, atol, ctrl, max_step, fixed_step,
+              t_out, out, k_out, limits, stall_window, max_steps, stats):  # pragma: no cover
+    """The stepper with this machine's arguments, its scratch allocated once per call."""
+    work = np.empty((WORK_ROWS, y.shape[0]))
+    return _stepper(0, y, t0, t1, t_pause, P, kinds, MP, MP, rtol, atol, ctrl, max_step,
+                    fixed_step, t_out, out, k_out, limits, stall_window, max_steps, stats,
+                    work)
+'''
 _loaded: dict[str, ModuleType] = {}
 
 
@@ -57,8 +79,8 @@ def _deps_digest() -> str:
     pkg = Path(__file__).resolve().parent.parent
     h = hashlib.sha256(str(GENERATOR_VERSION).encode())
     for name in ("machines/compiled.py", "machines/equations.py", "machines/stepper.py",
-                 "machine/motor_kernels.py", "integrate/kernel.py", "integrate/tableau.py",
-                 "integrate/dop853.py"):
+                 "machine/motor_kernels.py", "integrate/stepper.py", "integrate/kernel.py",
+                 "integrate/tableau.py", "integrate/health.py", "integrate/status.py"):
         h.update((pkg / name).read_bytes())
     from importlib.metadata import version
 
@@ -100,6 +122,8 @@ def _system_block(st: Structure) -> str:
     repl, red = sp.cse(exprs, symbols=sp.numbered_symbols("c"), optimizations="basic")
     L: list[str] = []
     w = L.append
+    w("from vibrosync.machine.motor_kernels import motor_derivs, motor_torque")
+    w("")
     w(f"N_BODIES = {nb}")
     w(f"N_EXCITERS = {ne}")
     w(f"N_Q = {n}")
@@ -224,30 +248,64 @@ def _system_block(st: Structure) -> str:
     return "\n".join(L) + "\n"
 
 
+def _split(text: str, marks: tuple[str, str]) -> tuple[str, str, str]:
+    """(before, block, after): the lines before the one starting with marks[0], the lines
+    from it through the one starting with marks[1], and the lines after."""
+    lines = text.split("\n")
+    i = next(k for k, line in enumerate(lines) if line.startswith(marks[0]))
+    j = next(k for k, line in enumerate(lines) if line.startswith(marks[1]))
+    return ("\n".join(lines[:i]) + "\n", "\n".join(lines[i:j + 1]) + "\n",
+            "\n".join(lines[j + 1:]))
+
+
+def instantiate(machine_block: str | None, title: str) -> str:
+    """The text of a stepper module: :mod:`vibrosync.integrate.stepper` with its system
+    block replaced by the hooks of :mod:`vibrosync.machines.stepper` (their machine block
+    replaced by ``machine_block``; None: the hooks' own test problem), then the entry
+    point with the machine's arguments.  ``title``: the first line of its docstring."""
+    from vibrosync.integrate.stepper import SYSTEM_MARKS
+
+    here = Path(__file__).resolve().parent
+    template = (here.parent / "integrate" / "stepper.py").read_text(encoding="utf-8")
+    hooks = (here / "stepper.py").read_text(encoding="utf-8")
+    _, block, _ = _split(hooks, _HOOKS_MARKS)
+    if machine_block is not None:
+        before, _, after = _split(block, _MACHINE_MARKS)
+        block = before + machine_block + after
+    head, _, tail = _split(template, SYSTEM_MARKS)
+    doc_end = head.index('"""', 3) + 3
+    head = (f'"""{title}: do not edit.\n\nThe stepper loop of vibrosync.integrate.stepper '
+            'with the system block of\nvibrosync.machines.stepper (vibrosync.machines.'
+            'compiled).\n"""' + head[doc_end:])
+    return head + block + tail + _ENTRY
+
+
 def source(st: Structure) -> str:
     """The text of the generated module of ``st`` (module docstring)."""
-    template = (Path(__file__).resolve().parent / "stepper.py").read_text(encoding="utf-8")
-    head, rest = template.split(_MARK_BEGIN, 1)
-    _, tail = rest.split(_MARK_END, 1)
-    tail = tail.split("\n", 1)[1]
-    head = head.replace('"""The adaptive DOP853 stepper for generated machines',
-                        f'"""Generated for machine structure {st.key}: do not edit.\n\n'
-                        'The adaptive DOP853 stepper for generated machines', 1)
-    imports = "from vibrosync.machine.motor_kernels import motor_derivs, motor_torque\n"
-    head = head.replace("from vibrosync.integrate.kernel import", imports
-                        + "from vibrosync.integrate.kernel import", 1)
-    return head + _system_block(st) + tail
+    return instantiate(_system_block(st), f"Generated for machine structure {st.key}")
+
+
+def load_template() -> ModuleType:
+    """The stepper module of the hooks' own test problem (:mod:`vibrosync.machines.
+    stepper`: y'' = -P[0]^2 y, te[0] = P[0] t), compiled and cached like a machine's."""
+    key = f"template_{_deps_digest()}"
+    return _load_text(key, lambda: instantiate(None, "The stepper of the hooks' test problem"))
 
 
 def load(st: Structure) -> ModuleType:
     """The compiled module of structure ``st`` (generated on first use, then cached)."""
-    key = f"{st.key}_{_deps_digest()}"
+    return _load_text(f"{st.key}_{_deps_digest()}", lambda: source(st))
+
+
+def _load_text(key: str, text_of: Any) -> ModuleType:
+    """The module ``machine_{key}`` of the cache folder (written from ``text_of()`` if it
+    is not there yet), imported once per process."""
     if key in _loaded:
         return _loaded[key]
     folder = cache_dir()
     path = folder / f"machine_{key}.py"
     if not path.exists():
-        text = source(st)
+        text = text_of()
         try:
             folder.mkdir(parents=True, exist_ok=True)
             fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
