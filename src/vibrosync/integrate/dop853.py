@@ -24,7 +24,7 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from vibrosync.integrate.status import (
+from vibrosync.integrate.status import (  # noqa: F401  (the codes' former home)
     STATUS_DIVERGED,
     STATUS_MAX_STEPS,
     STATUS_NONFINITE,
@@ -49,12 +49,6 @@ __all__ = [
     "SYSTEM_MACHINE",
     "SYSTEM_TEST",
     "SYSTEM_FAST",
-    "STATUS_OK",
-    "STATUS_NONFINITE",
-    "STATUS_DIVERGED",
-    "STATUS_STEP_UNDERFLOW",
-    "STATUS_STALLED",
-    "STATUS_MAX_STEPS",
     "SAFETY",
     "MIN_FACTOR",
     "MAX_FACTOR",
