@@ -12,34 +12,7 @@ import math
 
 import numba
 
-from vibrosync.machine.layout import (
-    P_A1,
-    P_EXACT,
-    P_F1,
-    P_FPSI1,
-    P_FPSI2,
-    P_FX1,
-    P_FX2,
-    P_FY1,
-    P_FY2,
-    P_G,
-    P_J1,
-    P_J2,
-    P_JO1,
-    P_JO2,
-    P_KPSI1,
-    P_KPSI2,
-    P_KX1,
-    P_KX2,
-    P_KY1,
-    P_KY2,
-    P_M1,
-    P_M2,
-    P_MO1,
-    P_R,
-    P_S1X,
-    P_S1Y,
-)
+from vibrosync.machine import layout as L
 from vibrosync.machine.motor_kernels import motor_derivs, motor_torque
 
 __all__ = ["machine_rhs", "motor_torques"]
@@ -66,20 +39,16 @@ def _rotor(P, i, sph, cph, dph, spsi, cpsi, vx2, vy2, w2):  # pragma: no cover -
     Returns (dFx, dFy, dFpsi, dA13, dA23, dA33, b0, b1, b2, Fphi) with Fphi the rotor's
     generalized force without the motor torque.
     """
-    exact = P[P_EXACT] != 0.0
-    if exact:
-        sa = sph * cpsi - cph * spsi
-        ca = cph * cpsi + sph * spsi
-        dal = dph - w2
+    exact = P[L.P_EXACT] != 0.0
+    if exact:  # sin, cos and rate of the angle phi - psi2 of the eccentric in the IB frame
+        sa, ca, dal = sph * cpsi - cph * spsi, cph * cpsi + sph * spsi, dph - w2
     else:
-        sa = sph
-        ca = cph
-        dal = dph
-    a = P[P_A1 + i]
-    r = P[P_R]
-    sx = P[P_S1X + 2 * i]
-    sy = P[P_S1Y + 2 * i]
-    wgt = P[P_MO1 + i] * P[P_G] * r  # mo_i g r
+        sa, ca, dal = sph, cph, dph
+    a = P[L.P_A1 + i]
+    r = P[L.P_R]
+    sx = P[L.P_S1X + 2 * i]
+    sy = P[L.P_S1Y + 2 * i]
+    wgt = P[L.P_MO1 + i] * P[L.P_G] * r  # mo_i g r
     wx = -ca
     wy = sa
     nx = sa
@@ -97,7 +66,7 @@ def _rotor(P, i, sph, cph, dph, spsi, cpsi, vx2, vy2, w2):  # pragma: no cover -
     else:
         dFp -= a * vn * dph
         cphi = -a * vn * w2 - a * dsig * w2 * w2
-    Fphi = -P[P_F1 + i] * dph + wgt * sa - cphi
+    Fphi = -P[L.P_F1 + i] * dph + wgt * sa - cphi
     return dFx, dFy, dFp, a * wx, a * wy, 2.0 * a * sig, -a * wx, -a * wy, -a * (sig + r), Fphi
 
 
@@ -115,6 +84,24 @@ def _eliminate_rotor(S11, S22, S33, S12, S13, S23, Fx, Fy, Fp, b0, b1, b2, Fphi,
 # _nrt=False: compiled without Numba's reference counting (it allocates nothing): the
 # counts on its seven array arguments were atomic operations at every call, 55 of the
 # 125 ns a call took (measured in a compiled loop); the arithmetic is unchanged.
+@numba.njit(cache=True, nogil=True, inline="always")
+def state(y):  # pragma: no cover - compiled
+    """The 16 mechanical coordinates and velocities by name (layout of the module docstring):
+    x1, y1, psi1, x2, y2, psi2, phi1, phi2, then their derivatives in the same order."""
+    return (y[0], y[1], y[2], y[3], y[4], y[5], y[6], y[7],
+            y[8], y[9], y[10], y[11], y[12], y[13], y[14], y[15])
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def ib_block(P, c1, c2, Fx, Fy, Fp):  # pragma: no cover - compiled
+    """The IB's generalized forces and its 3 x 3 mass block with both rotors' terms added
+    (c1, c2 from the rotor terms; P any vector that starts with the packed layout):
+    (Fx, Fy, Fp, S11, S22, S33, S12, S13, S23)."""
+    return (Fx + (c1[0] + c2[0]), Fy + (c1[1] + c2[1]), Fp + (c1[2] + c2[2]),
+            P[L.P_M2], P[L.P_M2], P[L.P_J2] + c1[5] + c2[5], 0.0, c1[3] + c2[3],
+            c1[4] + c2[4])
+
+
 @numba.njit(cache=True, fastmath=False, nogil=True, _nrt=False)
 def machine_rhs(t, y, P, kinds, mp1, mp2, dy, te):  # pragma: no cover - compiled
     """d(state)/dt of the machine (Eq. 6 with T, V, D of Eq. 5; see module docstring).
@@ -129,35 +116,22 @@ def machine_rhs(t, y, P, kinds, mp1, mp2, dy, te):  # pragma: no cover - compile
     eliminated by a Schur complement onto the 3 x 3 IB block (x2, y2, psi2), which is
     solved by cofactors.
     """
-    x1 = y[0]
-    yy1 = y[1]
-    p1 = y[2]
-    x2 = y[3]
-    yy2 = y[4]
-    p2 = y[5]
-    vx1 = y[8]
-    vy1 = y[9]
-    w1 = y[10]
-    vx2 = y[11]
-    vy2 = y[12]
-    w2 = y[13]
-    dph1 = y[14]
-    dph2 = y[15]
+    x1, yy1, p1, x2, yy2, p2, ph1, ph2, vx1, vy1, w1, vx2, vy2, w2, dph1, dph2 = state(y)
     for k in range(8):
         dy[k] = y[8 + k]
 
     # VB (decoupled inertially): M1 x1'' = -fx1 (x1' - x2') - kx1 (x1 - x2), etc.
-    tq1 = -P[P_FPSI1] * (w1 - w2) - P[P_KPSI1] * (p1 - p2)
-    dy[8] = (-P[P_FX1] * (vx1 - vx2) - P[P_KX1] * (x1 - x2)) / P[P_M1]
-    dy[9] = (-P[P_FY1] * (vy1 - vy2) - P[P_KY1] * (yy1 - yy2)) / P[P_M1]
-    dy[10] = tq1 / P[P_J1]
+    tq1 = -P[L.P_FPSI1] * (w1 - w2) - P[L.P_KPSI1] * (p1 - p2)
+    dy[8] = (-P[L.P_FX1] * (vx1 - vx2) - P[L.P_KX1] * (x1 - x2)) / P[L.P_M1]
+    dy[9] = (-P[L.P_FY1] * (vy1 - vy2) - P[L.P_KY1] * (yy1 - yy2)) / P[L.P_M1]
+    dy[10] = tq1 / P[L.P_J1]
 
     # IB springs and dampers
-    Fx = -P[P_FX2] * vx2 + P[P_FX1] * (vx1 - vx2) - P[P_KX2] * x2 + P[P_KX1] * (x1 - x2)
-    Fy = -P[P_FY2] * vy2 + P[P_FY1] * (vy1 - vy2) - P[P_KY2] * yy2 + P[P_KY1] * (yy1 - yy2)
-    Fp = -P[P_FPSI2] * w2 - tq1 - P[P_KPSI2] * p2
+    Fx = -P[L.P_FX2] * vx2 + P[L.P_FX1] * (vx1 - vx2) - P[L.P_KX2] * x2 + P[L.P_KX1] * (x1 - x2)
+    Fy = -P[L.P_FY2] * vy2 + P[L.P_FY1] * (vy1 - vy2) - P[L.P_KY2] * yy2 + P[L.P_KY1] * (yy1 - yy2)
+    Fp = -P[L.P_FPSI2] * w2 - tq1 - P[L.P_KPSI2] * p2
 
-    if P[P_EXACT] != 0.0:
+    if P[L.P_EXACT] != 0.0:
         spsi = math.sin(p2)
         cpsi = math.cos(p2)
     else:
@@ -165,23 +139,11 @@ def machine_rhs(t, y, P, kinds, mp1, mp2, dy, te):  # pragma: no cover - compile
         cpsi = 1.0
     c1 = _rotor(P, 0, math.sin(y[6]), math.cos(y[6]), dph1, spsi, cpsi, vx2, vy2, w2)
     c2 = _rotor(P, 1, math.sin(y[7]), math.cos(y[7]), dph2, spsi, cpsi, vx2, vy2, w2)
-    Fx += c1[0] + c2[0]
-    Fy += c1[1] + c2[1]
-    Fp += c1[2] + c2[2]
-    S11 = P[P_M2]
-    S22 = P[P_M2]
-    S12 = 0.0
-    S13 = c1[3] + c2[3]
-    S23 = c1[4] + c2[4]
-    S33 = P[P_J2] + c1[5] + c2[5]
+    Fx, Fy, Fp, S11, S22, S33, S12, S13, S23 = ib_block(P, c1, c2, Fx, Fy, Fp)
 
     # motor torques and electrical state derivatives
-    n1 = kinds[2]
-    n2 = kinds[3]
-    k1 = kinds[0]
-    k2 = kinds[1]
-    F1 = c1[9]
-    F2 = c2[9]
+    k1, k2, n1, n2 = kinds[0], kinds[1], kinds[2], kinds[3]  # kinds and numbers of states
+    F1, F2 = c1[9], c2[9]
     te[0] = 0.0
     te[1] = 0.0
     # (motors without electrical states, e.g. Kloss, ignore x: skip the slices)
@@ -205,10 +167,10 @@ def machine_rhs(t, y, P, kinds, mp1, mp2, dy, te):  # pragma: no cover - compile
     # Schur complement onto the IB block: S = A - sum b b^T / Jo, rhs = F - sum b Fphi / Jo
     if k1 != 0:
         S11, S22, S33, S12, S13, S23, Fx, Fy, Fp = _eliminate_rotor(
-            S11, S22, S33, S12, S13, S23, Fx, Fy, Fp, c1[6], c1[7], c1[8], F1, P[P_JO1])
+            S11, S22, S33, S12, S13, S23, Fx, Fy, Fp, c1[6], c1[7], c1[8], F1, P[L.P_JO1])
     if k2 != 0:
         S11, S22, S33, S12, S13, S23, Fx, Fy, Fp = _eliminate_rotor(
-            S11, S22, S33, S12, S13, S23, Fx, Fy, Fp, c2[6], c2[7], c2[8], F2, P[P_JO2])
+            S11, S22, S33, S12, S13, S23, Fx, Fy, Fp, c2[6], c2[7], c2[8], F2, P[L.P_JO2])
     # Solve the symmetric positive definite 3 x 3 Schur complement by cofactors (one
     # division, no serial chain of square roots); det <= 0 (not positive definite)
     # yields NaN, which the integrator reports as a non-finite state.
@@ -229,12 +191,12 @@ def machine_rhs(t, y, P, kinds, mp1, mp2, dy, te):  # pragma: no cover - compile
     g1 = c1[6] * a1 + c1[7] * a2 + c1[8] * a3
     g2 = c2[6] * a1 + c2[7] * a2 + c2[8] * a3
     if k1 != 0:
-        dy[14] = (F1 - g1) / P[P_JO1]
+        dy[14] = (F1 - g1) / P[L.P_JO1]
     else:  # prescribed speed: phi'' = 0, the drive supplies b . z'' - F_phi
         dy[14] = 0.0
         te[0] = g1 - F1
     if k2 != 0:
-        dy[15] = (F2 - g2) / P[P_JO2]
+        dy[15] = (F2 - g2) / P[L.P_JO2]
     else:
         dy[15] = 0.0
         te[1] = g2 - F2
