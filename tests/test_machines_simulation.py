@@ -22,12 +22,17 @@ def _theta(run, n=3):
 def test_paper_machine_reproduces_the_fig8_run():
     # The paper machine's run by vibrosync.simulation.simulate (hand-written right-hand
     # side) and by the generated equations: same motors, start, stepper and options.
-    # Tolerance: the two right-hand sides agree to ~1e-15 (test_machines_equations), and
-    # the adaptive run amplifies round-off: perturbing today's own start state by 1e-15
-    # (relative, 20 draws) moves its theta(40 s) by up to 4.4e-9 rad (std 1.4e-9, measured
-    # for this change); its integration error at these tolerances is 3.3e-8 rad (against
-    # rtol = 1e-12).  1e-8 rad bounds the round-off spread; the tight run below shows the
-    # equations themselves agree to 1e-11 rad.
+    # Tolerance: both runs take the one stepper of vibrosync.integrate.stepper; they differ
+    # in round-off only, and the adaptive run amplifies round-off.  Measured: the start
+    # states differ by up to 4.7e-15 (relative; 12 of 16 components not bit-equal: the
+    # generated path sums each exciter's linear response), the accelerations at 400
+    # states of the reference run by a median 4.6e-15 (relative; 1221 of 3200 bit-equal),
+    # the runs take 25 829 and 25 832 steps, and theta(40 s) differs by 2.9e-9 rad.  The
+    # reference run started from its own start state perturbed by 1e-15 (relative, 10
+    # draws) moves by up to 3.5e-9 rad (std 1.2e-9; 4.4e-9 in 20 draws earlier), and its
+    # integration error at these tolerances is 3.3e-8 rad.  1e-8 rad bounds the round-off
+    # spread; 1e-9 would need the two codes to agree to the bit.  The tight run below
+    # shows the equations themselves agree (1.8e-12 rad measured at rtol 1e-10 and 1e-11).
     p = vs.preset("fig8")
     ref = simulate(p, method="dop853", t_end=40.0, events=(paper_kick(),))
     run = simulate_machine(paper(p), t_end=40.0, events=(paper_kick(),))
