@@ -19,14 +19,18 @@ structure made of this file's text with the system block replaced by the generat
 right-hand side and the hooks of :mod:`vibrosync.machines.stepper`
 (:func:`instantiate`): the generated machines run this loop, operation for operation.
 
-Why a template and not the right-hand side as an argument: Numba caches a compiled
-function on disk only when everything it calls is a global it can name; a right-hand
-side passed as an argument is a first-class function type (an indirect call, not inlined
-into the stage loop) or a dispatcher type that makes every machine another
-specialization of one cache entry.  A module per right-hand side keeps what the paper
-machine's stepper had: the right-hand side inlined, one cache entry per module, found by a
-second process (tests/test_integrate.py), and the generated modules' cache files beside
-them in the machines' cache folder as before.
+Why a template and not the right-hand side as an argument: Numba (0.68) caches a
+compiled function on disk only when what it calls are globals it can name.  Measured
+with a loop of 10^7 calls of a small right-hand side, ``@njit(cache=True)`` on both, in
+two processes one after the other: with the right-hand side a global, the second
+process loads the loop from the cache (1 hit, 0 misses; first call 0.01 s against
+0.27 s); with the right-hand side passed as a dispatcher argument, every process
+compiles the loop again (0 hits, 1 miss per right-hand side; first call 1.5-1.7 s),
+whether that right-hand side lives in a package module or in a module loaded from a file
+as the generated ones are.  A module per right-hand side keeps what the paper machine's
+stepper had: the right-hand side inlined into the stage loop, one cache entry per module
+found by a second process, and the generated modules' cache files beside them in the
+machines' cache folder as before.
 
 Everything here is private; :mod:`vibrosync.simulation` and
 :func:`vibrosync.machines.simulate_machine` are the public entry points.
