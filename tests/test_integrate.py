@@ -42,3 +42,30 @@ def test_status_codes_name_the_run_status():
     from vibrosync.integrate import dop853
 
     assert dop853.STATUS_STALLED == Status.STALLED == 4
+
+
+@pytest.mark.slow
+def test_a_second_process_loads_both_steppers_from_numbas_disk_cache():
+    # The one stepper loop is compiled once for the paper machine (in the package) and once
+    # per generated machine (in the machines' cache folder); a fresh process must load both
+    # from Numba's disk cache instead of compiling again (NUMBA_DEBUG_CACHE reports each
+    # load and save).
+    import os
+    import subprocess
+    import sys
+
+    code = ("import vibrosync as vs\n"
+            "from vibrosync.machines import paper, simulate_machine\n"
+            "from vibrosync.simulation import simulate\n"
+            "simulate(vs.preset('fig8'), t_end=0.01)\n"
+            "simulate_machine(paper(vs.preset('fig8')), t_end=0.01)\n")
+    env = dict(os.environ, NUMBA_DEBUG_CACHE="1")
+    for _ in range(2):  # the first run compiles what is not cached yet
+        out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                             text=True, check=True, timeout=1200).stdout
+    lines = out.splitlines()
+    saved = [s for s in lines if s.startswith("[cache] data saved")]
+    loaded = [s for s in lines if s.startswith("[cache] data loaded")]
+    assert saved == []
+    assert any("stepper.integrate-" in s for s in loaded)
+    assert any("machine_" in s and ".integrate-" in s for s in loaded)
