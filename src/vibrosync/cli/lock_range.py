@@ -18,6 +18,7 @@ from typing import Annotated, Any
 
 import typer
 
+from vibrosync.cli import machine_cmd
 from vibrosync.cli.app import command
 from vibrosync.cli.inputs import (
     build_inputs,
@@ -57,8 +58,12 @@ def lock_range_cmd(
         float | None, typer.Option("--tolerance", help="Edge bisection tolerance.")
     ] = None,
     as_json: JsonOpt = False,
+    machine: machine_cmd.MachineOpt = None,
 ) -> None:
     """Locking range of a motor parameter by bracketing simulations, with the Adler fit."""
+    if machine is not None:
+        return machine_cmd.lock_range(machine, config, sets, param, t_end, window, step,
+                                      tolerance, as_json)
     params, overrides = build_inputs(preset_name, config, sets)
     require_scalar(params)
     from vibrosync.analysis.locking import parameter_unit, simulated_lock_range

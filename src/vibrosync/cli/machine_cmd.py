@@ -1,4 +1,5 @@
-"""``--machine FILE.toml`` of ``modes``, ``response``, ``sync`` and ``simulate``.
+"""``--machine FILE.toml`` of ``modes``, ``response``, ``sync``, ``simulate`` and
+``lock-range``.
 
 With ``--machine`` a command analyses the machine described in the file
 (:mod:`vibrosync.machines`) instead of a parameter set of the paper's machine
@@ -15,7 +16,10 @@ With ``--machine`` a command analyses the machine described in the file
   prints what ``--preset`` prints (the same digest keys, motors and warnings); any other
   machine prints its digest (:meth:`vibrosync.machines.MachineSimulation.summary`: mean
   speeds, phase differences, the path of each centre of mass).  ``--kick TIME:DPHI``
-  kicks the second exciter (the paper's EB2).  The motors are those of the file.
+  kicks the second exciter (the paper's EB2).  The motors are those of the file;
+* ``lock-range``: the locking range of a motor parameter of the file's motors
+  (:func:`vibrosync.analysis.machine_locking.machine_lock_range`; ``--param`` fI,
+  motorI.FIELD or EXCITER.FIELD), printed as for ``--preset``.
 """
 
 from __future__ import annotations
@@ -29,7 +33,8 @@ import typer
 from vibrosync.cli.output import emit, fmt, print_json, print_table
 from vibrosync.errors import CliError
 
-__all__ = ["MachineOpt", "modes", "response", "sync", "simulate", "refuse_parameter_options"]
+__all__ = ["MachineOpt", "modes", "response", "sync", "simulate", "lock_range",
+           "refuse_parameter_options"]
 
 MachineOpt = Annotated[
     Path | None,
@@ -231,3 +236,43 @@ def simulate(path: Path, config: Any, sets: Any, t_end: float, kick: list[str] |
     if run.status != "ok":
         typer.echo(f"warning: simulation {run.status}: {run.message}", err=True)
         raise typer.Exit(code=1)
+
+
+def lock_range(path: Path, config: Any, sets: Any, param: str, t_end: float, window: float,
+               step: float | None, tolerance: float | None, as_json: bool) -> None:
+    """``lock-range --machine``: the search of
+    :func:`vibrosync.analysis.machine_locking.machine_lock_range` with the file's motors
+    (``--motor`` does not apply), printed as ``lock-range`` prints it."""
+    refuse_parameter_options(config, sets)
+    import os
+    import sys
+
+    from vibrosync.analysis.machine_locking import machine_lock_range
+    from vibrosync.cli.inputs import check_t_end
+
+    m = _load(path)
+    check_t_end(t_end)
+    if not (math.isfinite(window) and 0 < window < t_end):
+        raise CliError(f"--window = {window!r}: must be in (0, --t-end = {t_end!r}) (unit: s)")
+    if step is not None and tolerance is not None and tolerance > step:
+        raise CliError(f"--tolerance = {tolerance!r}: must not exceed --step = {step!r}")
+    count = {"n": 0}
+    show = sys.stderr.isatty() or bool(os.environ.get("VIBROSYNC_PROGRESS"))
+
+    def on_probe(probe: Any) -> None:
+        count["n"] += 1
+        if show:
+            typer.echo(f"  probe {count['n']}: {probe.delta:.6g} locked={probe.locked}",
+                       err=True)
+
+    res, unit = machine_lock_range(m, parameter=param, step=step, tolerance=tolerance,
+                                   t_end=t_end, window=window, on_probe=on_probe)
+    data = res.to_dict()
+    if as_json:
+        print_json(data)
+        return
+    units = res.units(delta=unit)
+    rows = [(k, data[k], units[k]) for k in ("locked_min", "locked_max", "theta_center",
+                                             "center", "half_width", "fit_rms")]
+    rows.append(("probes", len(data["points"]), ""))
+    print_table(f"locking range of {param} ({m.name}, the file's motors)", rows)
