@@ -10,7 +10,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vibrosync.analysis.machine_locking import machine_lock_range, machine_parameter
+from vibrosync.analysis.machine_locking import (
+    machine_lock_range,
+    machine_parameter,
+    machine_parameter_unit,
+)
 from vibrosync.errors import ParameterError
 from vibrosync.machines import load_machine, synchronization
 from vibrosync.machines.motors import sized_motors
@@ -48,8 +52,8 @@ def test_linear_screen_locks_around_blekhmans_state_along_the_adler_law():
     # synchronous state of Blekhman's first-order theory (machines.sync; 0.087 rad apart,
     # measured, the theory dropping higher orders of the body motion).
     m = load_machine(EXAMPLES / "linear-screen.toml")
-    res, unit = machine_lock_range(m, parameter="f2", t_end=10.0, window=4.0)
-    assert unit == "Hz"
+    res = machine_lock_range(m, "f2", t_end=10.0, window=4.0)
+    assert machine_parameter_unit(m, "f2") == "Hz"
     f2 = float(sized_motors(m)[1].f_supply)  # the file's motor, sized
     assert res.locked_min < f2 < res.locked_max
     assert res.unlocked_below < res.locked_min and res.locked_max < res.unlocked_above

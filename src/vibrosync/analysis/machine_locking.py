@@ -39,7 +39,7 @@ from vibrosync._numeric import TWO_PI
 from vibrosync.analysis.locking import LockProbe, LockRange, bracket_lock_range
 from vibrosync.errors import ParameterError
 
-__all__ = ["machine_lock_range", "machine_parameter"]
+__all__ = ["machine_lock_range", "machine_parameter", "machine_parameter_unit"]
 
 
 def machine_parameter(machine: Any, parameter: str) -> tuple[int, str]:
@@ -64,30 +64,36 @@ def machine_parameter(machine: Any, parameter: str) -> tuple[int, str]:
     return i, attr
 
 
-def _unit(motor: Any, attr: str) -> str:
-    for f in fields(motor):
-        if f.name == attr:
-            return str(f.metadata.get("unit", ""))
-    return ""
+def machine_parameter_unit(machine: Any, parameter: str) -> str:
+    """The unit of ``parameter`` (fI, motorI.FIELD, EXCITER.FIELD) of the machine's own
+    motors, from the motor field's metadata ("" when it declares none)."""
+    from vibrosync.machines.motors import sized_motors
+
+    i, attr = machine_parameter(machine, parameter)
+    motor = sized_motors(machine)[i]
+    return next((str(f.metadata.get("unit", "")) for f in fields(motor) if f.name == attr), "")
 
 
 def machine_lock_range(
     machine: Any,
-    *,
     parameter: str = "f2",
-    step: float | None = None,
-    tolerance: float | None = None,
+    *,
     t_end: float = 30.0,
     window: float = 10.0,
+    step: float | None = None,
+    tolerance: float | None = None,
     n_interior: int = 5,
-    simulate_options: dict[str, Any] | None = None,
     on_probe: Callable[[LockProbe], None] | None = None,
-) -> tuple[LockRange, str]:
-    """Locking range of ``parameter`` of ``machine`` (module docstring) and its unit.
+    **simulate_options: Any,
+) -> LockRange:
+    """Locking range of ``parameter`` of ``machine`` (module docstring; its unit:
+    :func:`machine_parameter_unit`).
 
-    The motors are the machine's own (:func:`vibrosync.machines.motors.sized_motors`);
-    ``step`` defaults to 2e-4 of the start value and ``tolerance`` to step/32, as for the
-    paper machine.  ``simulate_options``: more keywords of :func:`simulate_machine`.
+    Each probe runs ``t_end`` seconds and is judged on the last ``window``.  The motors
+    are the machine's own (:func:`vibrosync.machines.motors.sized_motors`); ``step``
+    defaults to 2e-4 of the start value and ``tolerance`` to step/32, ``n_interior`` and
+    ``on_probe`` are those of :func:`~vibrosync.analysis.locking.bracket_lock_range`, as
+    for the paper machine; further keywords go to :func:`simulate_machine` (rtol, ...).
     """
     from vibrosync.machine.motors import replace_motor_field
     from vibrosync.machines import paper_params
@@ -125,12 +131,12 @@ def machine_lock_range(
         raise ParameterError(f"parameter {parameter!r} is 0, so the default step (2e-4 of "
                              "it) is 0: give an explicit step", field_name="step")
     tolerance = step / 32 if tolerance is None else float(tolerance)
-    opts = dict(simulate_options or {})
 
     def probe(value: float) -> LockProbe:
         trial = list(motors)
         trial[i] = replace_motor_field(motors[i], attr, value, label=label)
-        run = simulate_machine(machine, motors=tuple(trial), t_end=t_end, **opts)
+        run = simulate_machine(machine, motors=tuple(trial), t_end=t_end,
+                               **simulate_options)
         if run.status != "ok":
             return LockProbe(value, False, error=f"{run.status}: {run.message}")
         if layout is not None:
@@ -145,6 +151,5 @@ def machine_lock_range(
         theta = float((sign * pl.mean) % TWO_PI) if locked else None
         return LockProbe(value, locked, theta, sign * float(pl.drift))
 
-    res = bracket_lock_range(probe, start, step, tolerance=tolerance, n_interior=n_interior,
-                             on_probe=on_probe)
-    return res, _unit(motors[i], attr)
+    return bracket_lock_range(probe, start, step, tolerance=tolerance, n_interior=n_interior,
+                              on_probe=on_probe)

@@ -247,7 +247,7 @@ def lock_range(path: Path, config: Any, sets: Any, param: str, t_end: float, win
     import os
     import sys
 
-    from vibrosync.analysis.machine_locking import machine_lock_range
+    from vibrosync.analysis.machine_locking import machine_lock_range, machine_parameter_unit
     from vibrosync.cli.inputs import check_t_end
 
     m = _load(path)
@@ -265,13 +265,13 @@ def lock_range(path: Path, config: Any, sets: Any, param: str, t_end: float, win
             typer.echo(f"  probe {count['n']}: {probe.delta:.6g} locked={probe.locked}",
                        err=True)
 
-    res, unit = machine_lock_range(m, parameter=param, step=step, tolerance=tolerance,
-                                   t_end=t_end, window=window, on_probe=on_probe)
+    res = machine_lock_range(m, param, t_end=t_end, window=window, step=step,
+                             tolerance=tolerance, on_probe=on_probe)
     data = res.to_dict()
     if as_json:
         print_json(data)
         return
-    units = res.units(delta=unit)
+    units = res.units(delta=machine_parameter_unit(m, param))
     rows = [(k, data[k], units[k]) for k in ("locked_min", "locked_max", "theta_center",
                                              "center", "half_width", "fit_rms")]
     rows.append(("probes", len(data["points"]), ""))
