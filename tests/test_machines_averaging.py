@@ -38,24 +38,30 @@ def _wrap(a: float) -> float:
 
 
 # ------------------------------------------------------------------ second implementation
-def test_paper_machine_curve_equals_the_existing_averaging():
-    # fig9 with jo = 0.02 kg*m^2 and the Table 2 Kloss motors without their own rotor, the
-    # machine of tests/test_averaging.py's realistic cases.  The two implementations solve
+@pytest.mark.parametrize("kind", ["kloss", "dq"])
+def test_paper_machine_curve_equals_the_existing_averaging(kind):
+    # fig9 with jo = 0.02 kg*m^2 and the Table 2 motors (Kloss: without their own rotor,
+    # the machine of tests/test_averaging.py's realistic cases; d-q: with their electrical
+    # states).  The two implementations solve
     # the same equations (the generated right-hand side reproduces the hand-written one to
     # round-off) with the same 256 fixed steps per period and Newton to 1e-10 in scaled
     # units; they differ in the code that integrates (the generated module's stepper vs
     # the averaging's own stage loop) and in the quadrature of the period mean of theta
-    # (trapezoidal rule on the step points vs the Runge-Kutta weights).  Measured: f
-    # agrees to 1.7e-10 Hz, the period to 1e-15 s, theta_c to 4e-10 rad; the tolerance
-    # 1e-8 Hz (2e-10 relative) leaves a factor 50 for round-off in Newton's last step.
+    # (trapezoidal rule on the step points vs the Runge-Kutta weights).  Measured at these
+    # 5 thetas: f agrees to 1.8e-12 Hz (Kloss) / 4.3e-12 Hz (d-q), the period to 4e-15 /
+    # 1.1e-14 s, theta_c to 3e-13 / 5.6e-10 rad; on a 6-point grid (Kloss) the worst point
+    # differs by 1.7e-10 Hz, Newton stopping at 1e-10 scaled on either side.  The
+    # tolerance 1e-8 Hz (2e-10 relative) leaves a factor 50 over that.
     p = preset("fig9", jo1=0.02, jo2=0.02)
-    motors = tuple(dataclasses.replace(m, rotor_inertia=0.0) for m in default_motors(p, "kloss"))
+    motors = default_motors(p, kind)
+    if kind == "kloss":
+        motors = tuple(dataclasses.replace(m, rotor_inertia=0.0) for m in motors)
     thetas = np.linspace(0.0, TWO_PI, 5, endpoint=False)
     ref = averaged_phase_dynamics(p, motors=motors, thetas=thetas, check_stability=False)
     new = machine_averaging(paper(p, motors=motors), motors=motors, thetas=thetas)
     assert new.exciters == ("EB1", "EB2") and new.harmonics == (1, 3)
     assert new.converged.all() and ref.converged.all()
-    assert np.allclose(np.mod(ref.theta_mean, TWO_PI), new.thetas, atol=1e-9, rtol=0)
+    assert max(abs(_wrap(a - b)) for a, b in zip(ref.theta_mean, new.thetas, strict=True)) < 1e-9
     assert np.max(np.abs(new.f_supply - ref.f_supply2)) < 1e-8
     assert np.max(np.abs(new.period - ref.period)) < 1e-12
     assert new.f_nominal == ref.f_nominal
@@ -111,7 +117,7 @@ def test_two_to_one_has_a_locking_range_holding_its_own_motor(two_to_one):
 def test_two_to_one_locks_where_the_averaging_says(two_to_one, where):
     # Motor 'fast' at the centre of the predicted range (theta_c, the steepest branch)
     # and at its own supply (the stable crossing).  Measured |theta_sim - theta_avg|:
-    # 4e-5 rad (centre), 9e-5 rad (nominal).  Tolerance 1e-3 rad: the fit's error (misfit
+    # 1.7e-5 rad (centre), 5.7e-5 rad (nominal).  Tolerance 1e-3 rad: the fit's error (misfit
     # 1.1e-5 Hz over |f'| >= 0.15 Hz/rad: 7e-5 rad), the state still relaxing at the end of
     # the 30 s run (drift < 1e-4 rad/s), and the Adler picture's assumption of speeds
     # relaxing faster than theta, each well below it.
@@ -132,7 +138,7 @@ def test_two_to_one_locks_where_the_averaging_says(two_to_one, where):
 def test_two_to_one_locks_inside_the_range_and_slips_outside(two_to_one, edge, side):
     # 10 % of the half-width inside / outside each edge of the predicted range.  Outside,
     # theta slips (measured net change over the last 10 s: -6.1 rad above the range,
-    # +8.6 rad below); inside it locks at the predicted phase (measured within 1.2e-4 rad).
+    # +8.6 rad below); inside it locks at the predicted phase (measured within 3.2e-5 rad).
     machine, res = two_to_one
     lo, hi = res.locked_range
     sign = 1.0 if side == "outside" else -1.0
@@ -146,6 +152,29 @@ def test_two_to_one_locks_inside_the_range_and_slips_outside(two_to_one, edge, s
         assert abs(_wrap(mean - res.locked_theta(f))) < 1e-3
 
 
+def test_one_to_one_linear_screen_locks_where_the_averaging_says():
+    # 1:1 (theta = phi_i - phi_j), examples/machines/linear-screen.toml with its sized
+    # motors: the stable crossing at motor-2's own supply against the simulated lock
+    # (simulate_machine's phase_locks: phi_2 - phi_1 = -theta, mean over whole periods).
+    # Measured: averaging 4.646655 rad, simulation 4.646763 rad (1.1e-4 rad, the fit's
+    # error: misfit 1.0e-4 Hz over |f'| = 0.88 Hz/rad); tolerance 1e-3 rad.  Blekhman's
+    # first-order state (balanced motors, linear body response) is 4.684 rad: the same
+    # state, 0.04 rad off (tolerance 0.1 rad).
+    from vibrosync.machines import synchronization
+
+    machine = load_machine(TWO_TO_ONE.parent / "linear-screen.toml")
+    res = machine_averaging(machine, thetas=np.linspace(0.0, TWO_PI, 24, endpoint=False))
+    assert res.converged.all() and res.harmonics == (1, 1)
+    predicted = res.locked_theta(res.f_nominal)
+    sim = simulate_machine(machine, t_end=20.0).check()
+    (lock,) = sim.phase_locks(15.0, 20.0)
+    assert lock.locked
+    assert abs(_wrap(-lock.mean - predicted)) < 1e-3
+    (group,) = synchronization(machine)
+    (state,) = [st for st in group.states if st.stable]
+    assert abs(_wrap(state.phases[0] - state.phases[1] - predicted)) < 0.1
+
+
 def test_invalid_inputs_raise_one_line_errors():
     machine = load_machine(TWO_TO_ONE)
     with pytest.raises(AveragingError, match="Kloss or d-q"):
@@ -155,3 +184,20 @@ def test_invalid_inputs_raise_one_line_errors():
         machine_averaging(machine.replace(exciters=machine.exciters[:1]))
     with pytest.raises(AveragingError, match="harmonics"):
         machine_averaging(machine, thetas=[0.0, 1.0])
+
+
+def test_sync_of_a_machine_file_at_two_harmonics_prints_the_averaging(cli, two_to_one):
+    import json
+
+    _, res = two_to_one
+    r = cli("sync", "--machine", TWO_TO_ONE, "--json")
+    assert r.exit_code == 0, r.output + r.stderr
+    d = json.loads(r.stdout)
+    assert d["groups"] == []  # no two exciters share a harmonic: no first-order coupling
+    a = d["averaging"]
+    assert a["exciters"] == ["slow", "fast"] and a["harmonics"] == [1, 2]
+    assert a["locked_range"] == pytest.approx(list(res.locked_range), abs=1e-9)
+    assert [s["stable"] for s in a["locked"]] == [s.stable for s in res.locked]
+    t = cli("sync", "--machine", TWO_TO_ONE)
+    assert t.exit_code == 0 and "2 phi_slow - 1 phi_fast" in t.stdout
+    assert "lock 2 (stable)" in t.stdout

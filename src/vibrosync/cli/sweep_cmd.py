@@ -39,6 +39,7 @@ from vibrosync.cli.options import (
     SetOpt,
 )
 from vibrosync.cli.output import print_json, print_table, progress_bar
+from vibrosync.cli.simulate import MethodChoice, MethodOpt, resolved_method
 from vibrosync.errors import CliError
 from vibrosync.theory.params import Params
 
@@ -70,6 +71,7 @@ def sweep_cmd(
     ] = False,
     t_end: Annotated[float, typer.Option("--t-end", help="Simulated time per point, s.")] = 30.0,
     motor: MotorOpt = MotorChoice.kloss,
+    method: MethodOpt = MethodChoice.auto,
     scheduler: Annotated[
         str | None,
         typer.Option("--scheduler", help="Dask scheduler address tcp://HOST:PORT."),
@@ -116,6 +118,8 @@ def sweep_cmd(
     executor: Any = scheduler if scheduler is not None else workers
     if simulate:
         sim_options: dict[str, Any] = {"t_end": t_end, "motors": motor.value}
+        if method is not MethodChoice.auto:  # the default keeps the stores' key
+            sim_options["method"] = method.value
         if overrides:
             build_motors(params, motor.value, overrides)  # refuse bad motor data up front
             sim_options["motor_overrides"] = overrides
@@ -142,7 +146,8 @@ def sweep_cmd(
         notes += _impossible_points(params, grid)
     summary = summarize(ds, store, notes)
     if as_json:
-        print_json(summary.to_dict())
+        print_json({**summary.to_dict(),
+                    **({"method": resolved_method(method)} if simulate else {})})
         return
     rows: list[tuple[str, Any, str]] = [
         ("points", summary.points, ""),
