@@ -64,6 +64,8 @@ def lock_range_cmd(
 ) -> None:
     """Locking range of a motor parameter by bracketing simulations, with the Adler fit."""
     if machine is not None:
+        if method is not MethodChoice.auto:
+            raise CliError("--method applies to the built-in machine, not to --machine files")
         return machine_cmd.lock_range(machine, config, sets, param, t_end, window, step,
                                       tolerance, as_json)
     params, overrides = build_inputs(preset_name, config, sets)
