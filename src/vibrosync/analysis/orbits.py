@@ -5,7 +5,6 @@ See :mod:`vibrosync.analysis.averaging` for the method.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -31,6 +30,7 @@ from vibrosync.analysis.period_map import (
     _state_scales,
     _wrap_pi,
     auto_steps,
+    continue_to_zero,
     detune,
     torque_per_hz,
 )
@@ -399,33 +399,22 @@ def _homotopy_start(params: Params, pair: tuple[Any, Any], theta: float,
     geometric steps (halved again where Newton fails), each orbit starting the next.
     """
     extra = HOMOTOPY_INERTIA * max(float(params.Jo1), float(params.Jo2))
-    fracs = [1.0, 0.3, 0.1, 0.03, 0.01, 3e-3, 1e-3, 3e-4, 1e-4, 0.0]
 
     def with_extra(frac: float) -> Params:
         return params.replace(jo1=float(params.jo1) + frac * extra,
                               jo2=float(params.jo2) + frac * extra)
+
+    def solve(frac: float, prev: PeriodicOrbit) -> PeriodicOrbit:
+        return _solve_orbit(with_extra(frac), pair, theta, prev.state, prev.period,
+                            prev.f_supply2, exact_rotation, mount, steps, tol, max_iter,
+                            mean_phase=mean_phase, theta0=prev.theta)
 
     y0, T0, f0 = _initial_guess(with_extra(1.0), pair, theta, exact_rotation, mount, steps)
     orbit = _solve_orbit(with_extra(1.0), pair, theta, y0, T0, f0, exact_rotation, mount,
                          steps, tol, max_iter, mean_phase=mean_phase)
     if not orbit.converged:
         return orbit
-    done = 1.0
-    queue = fracs[1:]
-    while queue:
-        frac = queue[0]
-        trial = _solve_orbit(with_extra(frac), pair, theta, orbit.state, orbit.period,
-                             orbit.f_supply2, exact_rotation, mount, steps, tol, max_iter,
-                             mean_phase=mean_phase, theta0=orbit.theta)
-        if trial.converged:
-            orbit, done = trial, frac
-            queue.pop(0)
-            continue
-        mid = math.sqrt(done * frac) if frac > 0 else 0.5 * done
-        if done - mid < 1e-9 or len(queue) > 40:
-            return trial
-        queue.insert(0, mid)
-    return orbit
+    return continue_to_zero(solve, orbit)
 
 
 def periodic_orbit(

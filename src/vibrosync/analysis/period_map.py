@@ -15,6 +15,7 @@ from typing import Any
 import numba
 import numpy as np
 
+from vibrosync._numeric import TWO_PI
 from vibrosync.errors import AveragingError, ParameterError
 from vibrosync.integrate.kernel import combine, stage_state
 from vibrosync.integrate.tableau import DOP853 as _TAB
@@ -25,9 +26,6 @@ from vibrosync.machine.motors import (
     with_supply_frequency,
 )
 from vibrosync.theory.params import Params
-
-TWO_PI = 2.0 * math.pi
-
 
 #: Fixed Runge-Kutta steps per fundamental period (least; :func:`auto_steps` doubles it
 #: for stiff rotor poles).  At the paper's operating point (omega_1 = 49 rad/s, highest
@@ -63,6 +61,9 @@ WARMUP_PERIODS = 8
 #: Extra rotor inertia at the start of the continuation of the first orbit, in units of
 #: the larger rotor inertia Jo_i.
 HOMOTOPY_INERTIA = 100.0
+
+#: The fractions of that extra inertia the continuation steps through, large to zero.
+HOMOTOPY_FRACTIONS = (0.3, 0.1, 0.03, 0.01, 3e-3, 1e-3, 3e-4, 1e-4, 0.0)
 
 
 # The DOP853 tableau (vibrosync.integrate.tableau): the 12 stages of the 8th-order solution.
@@ -206,6 +207,30 @@ def _state_scales(y: np.ndarray, omega: float) -> np.ndarray:
     if y.size > N_MECH:
         s[N_MECH:] = np.maximum(np.abs(y[N_MECH:]), 1e-3 * max(np.max(np.abs(y[N_MECH:])), 1.0))
     return s
+
+
+def continue_to_zero(solve: Any, first: Any,
+                     fractions: tuple[float, ...] = HOMOTOPY_FRACTIONS) -> Any:
+    """Continuation of a converged orbit ``first`` (at fraction 1) down to fraction 0.
+
+    ``solve(frac, previous)`` solves at ``frac`` starting from ``previous`` and returns an
+    orbit with a ``converged`` flag.  A step that fails is halved geometrically (towards
+    the last converged fraction) and tried again; when the steps become too small
+    (< 1e-9) or too many, the failed orbit is returned.  Returns the orbit at 0.
+    """
+    orbit, done, queue = first, 1.0, list(fractions)
+    while queue:
+        frac = queue[0]
+        trial = solve(frac, orbit)
+        if trial.converged:
+            orbit, done = trial, frac
+            queue.pop(0)
+            continue
+        mid = math.sqrt(done * frac) if frac > 0 else 0.5 * done
+        if done - mid < 1e-9 or len(queue) > 40:
+            return trial
+        queue.insert(0, mid)
+    return orbit
 
 
 def _newton(fun, z0: np.ndarray, zscale: np.ndarray, *, tol: float, max_iter: int

@@ -77,6 +77,7 @@ import numpy as np
 from scipy import optimize
 
 from vibrosync._json import ResultMixin, quantity
+from vibrosync._numeric import TWO_PI
 from vibrosync.analysis.averaging import (
     _curve_roots,
     _extrema,
@@ -85,7 +86,12 @@ from vibrosync.analysis.averaging import (
     detune,
     torque_per_hz,
 )
-from vibrosync.analysis.period_map import _newton
+from vibrosync.analysis.period_map import (
+    HOMOTOPY_INERTIA,
+    WARMUP_PERIODS,
+    _newton,
+    continue_to_zero,
+)
 from vibrosync.errors import AveragingError
 from vibrosync.machine.motors import DQMotor, KlossMotor
 from vibrosync.machines import compiled
@@ -99,8 +105,6 @@ from vibrosync.simulation.backends import MAX_DISPLACEMENT, MAX_SWING
 
 __all__ = ["LockedState", "MachineAveraging", "machine_averaging", "STEPS_PER_PERIOD"]
 
-TWO_PI = 2.0 * math.pi
-
 #: Fixed steps per fundamental period (least; doubled for fast modes, :func:`_auto_steps`),
 #: the choice of :data:`vibrosync.analysis.period_map.STEPS_PER_PERIOD`.
 STEPS_PER_PERIOD = 256
@@ -112,13 +116,6 @@ MAX_NEWTON = 12
 
 #: Halvings of a failed continuation step in theta before a fresh start is tried.
 CONTINUATION_DEPTH = 4
-
-#: Periods integrated from the constant-speed start before Newton.
-WARMUP_PERIODS = 8
-
-#: Extra rotor inertia at the start of the inertia continuation, in units of the larger
-#: rotor inertia.
-HOMOTOPY_INERTIA = 100.0
 
 #: Default number of frozen phase differences.
 DEFAULT_N_THETA = 24
@@ -460,20 +457,9 @@ def _fresh(sh: _Shooter, theta: float, tol: float, exact_rotation: bool) -> _Orb
     orb = _solve(big, theta, y0, T0, f0, s, theta, tol)
     if not orb.converged:
         return orb
-    done, queue = 1.0, [0.3, 0.1, 0.03, 0.01, 3e-3, 1e-3, 3e-4, 1e-4, 0.0]
-    while queue:
-        frac = queue[0]
-        trial = _solve(at(frac) if frac > 0 else sh, theta, orb.state, orb.period, orb.f,
-                       s, orb.theta0, tol)
-        if trial.converged:
-            orb, done = trial, frac
-            queue.pop(0)
-            continue
-        mid = math.sqrt(done * frac) if frac > 0 else 0.5 * done
-        if done - mid < 1e-9 or len(queue) > 40:
-            return trial
-        queue.insert(0, mid)
-    return orb
+    return continue_to_zero(
+        lambda frac, prev: _solve(at(frac) if frac > 0 else sh, theta, prev.state,
+                                  prev.period, prev.f, s, prev.theta0, tol), orb)
 
 
 def machine_averaging(

@@ -50,6 +50,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vibrosync._json import ResultMixin, quantity
+from vibrosync._numeric import TWO_PI
 from vibrosync.errors import ResonanceWarning, SingularWarning
 from vibrosync.theory.conventions import ConventionLike, get_convention
 from vibrosync.theory.damped import frf
@@ -67,13 +68,10 @@ __all__ = [
     "vibrational_torques",
 ]
 
-_TWO_PI = 2.0 * np.pi
-
-
 def wrap_angle(theta: np.ndarray | float) -> np.ndarray:
     """Angle wrapped to [0, 2 pi) [rad] (``np.mod`` can return 2 pi itself by rounding)."""
-    t = np.mod(np.asarray(theta, dtype=float), _TWO_PI)
-    return np.where(t >= _TWO_PI, 0.0, t)
+    t = np.mod(np.asarray(theta, dtype=float), TWO_PI)
+    return np.where(t >= TWO_PI, 0.0, t)
 
 
 @dataclass(frozen=True)
