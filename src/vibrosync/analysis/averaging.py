@@ -93,6 +93,7 @@ from vibrosync.theory.params import Params
 __all__ = [
     "PeriodicOrbit",
     "AveragingResult",
+    "LockingCurve",
     "MechanicalCoupling",
     "AveragingError",
     "detune",
@@ -130,8 +131,52 @@ from vibrosync.analysis.period_map import (
 )
 
 
+class LockingCurve:
+    """What a fitted locking curve gives (a base of the averaging results): the range's
+    half-width and centre and the fit f(theta) and its slope, from ``locked_range`` (Hz) and
+    ``fourier`` ([a0, a1, b1, ...] of f = a0 + sum a_k cos k theta + b_k sin k theta)."""
+
+    __slots__ = ()
+    locked_range: tuple[float, float]
+    fourier: np.ndarray
+    theta_center: float
+
+    @property
+    def half_width(self) -> float:
+        """Half-width of the locking range [Hz]."""
+        return 0.5 * (self.locked_range[1] - self.locked_range[0])
+
+    @property
+    def center(self) -> float:
+        """Centre of the locking range [Hz]."""
+        return 0.5 * (self.locked_range[0] + self.locked_range[1])
+
+    def curve(self, theta: Any) -> np.ndarray:
+        """The Fourier fit f(theta) [Hz] at ``theta`` [rad]."""
+        return _fourier_eval(self.fourier, np.asarray(theta, dtype=float))
+
+    def slope(self, theta: Any) -> np.ndarray:
+        """d f / d theta of the fit [Hz/rad] (< 0: the stable branch)."""
+        return _fourier_eval(self.fourier, np.asarray(theta, dtype=float), derivative=True)
+
+    def locked_theta(self, f_supply: float) -> float:
+        """Stable locked theta [rad, in [0, 2 pi)] with the detuned motor supplied at
+        ``f_supply`` [Hz]: the crossing of the fitted curve with f_supply on its falling
+        branch (the Adler picture, module docstring); NaN outside the locking range.  With
+        several falling crossings (a curve with strong harmonics) the one nearest to
+        theta_center."""
+        if not np.all(np.isfinite(self.fourier)):
+            return float("nan")
+        cross = _curve_roots(self.fourier, float(f_supply))
+        cross = cross[_fourier_eval(self.fourier, cross, derivative=True) < 0]
+        if cross.size == 0:
+            return float("nan")
+        d = np.abs(np.angle(np.exp(1j * (cross - self.theta_center))))
+        return float(cross[int(np.argmin(d))])
+
+
 @dataclass(frozen=True)
-class AveragingResult:
+class AveragingResult(LockingCurve):
     """Slow phase dynamics of the full model from periodic orbits at frozen theta.
 
     Attributes
@@ -210,40 +255,6 @@ class AveragingResult:
     fit_rms: float = float("nan")
     locked_orbits: tuple[PeriodicOrbit, ...] = field(default=(), repr=False)
     locked_multiplier: np.ndarray = field(default_factory=lambda: np.zeros(0))
-
-    @property
-    def half_width(self) -> float:
-        """Half-width of the locking range [Hz]."""
-        return 0.5 * (self.locked_range[1] - self.locked_range[0])
-
-    @property
-    def center(self) -> float:
-        """Centre of the locking range [Hz]."""
-        return 0.5 * (self.locked_range[0] + self.locked_range[1])
-
-    def curve(self, theta: Any) -> np.ndarray:
-        """The Fourier fit of f_supply2(theta) [Hz] at ``theta`` [rad]."""
-        return _fourier_eval(self.fourier, np.asarray(theta, dtype=float))
-
-    def locked_theta(self, f_supply2: float) -> float:
-        """Stable locked theta [rad, in [0, 2 pi)] at motor-2 supply ``f_supply2`` [Hz].
-
-        The crossing of the fitted curve with f_supply2 on its falling branch (Adler
-        picture, module docstring); NaN outside the locking range.  With several falling
-        crossings (a curve with strong harmonics) the one nearest to theta_center.
-        """
-        if not np.all(np.isfinite(self.fourier)):
-            return float("nan")
-        cross = _curve_roots(self.fourier, float(f_supply2))
-        cross = cross[_fourier_eval(self.fourier, cross, derivative=True) < 0]
-        if cross.size == 0:
-            return float("nan")
-        d = np.abs(np.angle(np.exp(1j * (cross - self.theta_center))))
-        return float(cross[int(np.argmin(d))])
-
-    def slope(self, theta: Any) -> np.ndarray:
-        """d f_supply2 / d theta of the fit [Hz/rad] (< 0: stable branch)."""
-        return _fourier_eval(self.fourier, np.asarray(theta, dtype=float), derivative=True)
 
 
 def _fourier_fit(theta: np.ndarray, f: np.ndarray, k_max: int) -> np.ndarray:

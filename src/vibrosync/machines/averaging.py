@@ -79,6 +79,7 @@ from scipy import optimize
 from vibrosync._json import ResultMixin, quantity
 from vibrosync._numeric import TWO_PI
 from vibrosync.analysis.averaging import (
+    LockingCurve,
     _curve_roots,
     _extrema,
     _fourier_eval,
@@ -131,7 +132,7 @@ class LockedState(ResultMixin):
 
 
 @dataclass(frozen=True)
-class MachineAveraging(ResultMixin):
+class MachineAveraging(LockingCurve, ResultMixin):
     """The locking curve of exciter j's motor against exciter i (module docstring)."""
 
     machine: str = quantity("", "machine name")
@@ -160,40 +161,9 @@ class MachineAveraging(ResultMixin):
                                        repr=False)
 
     @property
-    def half_width(self) -> float:
-        """Half-width of the locking range [Hz]."""
-        return 0.5 * (self.locked_range[1] - self.locked_range[0])
-
-    @property
-    def center(self) -> float:
-        """Centre of the locking range [Hz]."""
-        return 0.5 * (self.locked_range[0] + self.locked_range[1])
-
-    @property
     def torque_amplitude(self) -> float:
         """Half-width times torque_per_hz [N*m]: the theta-dependent torque amplitude."""
         return self.half_width * self.torque_per_hz
-
-    def curve(self, theta: Any) -> np.ndarray:
-        """The Fourier fit of f(theta) [Hz] at ``theta`` [rad]."""
-        return _fourier_eval(self.fourier, np.asarray(theta, dtype=float))
-
-    def slope(self, theta: Any) -> np.ndarray:
-        """d f / d theta of the fit [Hz/rad] (< 0: stable branch)."""
-        return _fourier_eval(self.fourier, np.asarray(theta, dtype=float), derivative=True)
-
-    def locked_theta(self, f_supply: float) -> float:
-        """Stable locked theta [rad, in [0, 2 pi)] with exciter j's motor at ``f_supply``
-        [Hz]: the falling crossing of the fit nearest to theta_center; NaN outside the
-        locking range."""
-        if not np.all(np.isfinite(self.fourier)):
-            return float("nan")
-        cross = _curve_roots(self.fourier, float(f_supply))
-        cross = cross[_fourier_eval(self.fourier, cross, derivative=True) < 0]
-        if cross.size == 0:
-            return float("nan")
-        d = np.abs(np.angle(np.exp(1j * (cross - self.theta_center))))
-        return float(cross[int(np.argmin(d))])
 
 
 @dataclass(frozen=True)
