@@ -47,27 +47,18 @@ DELTA = "(unit of delta)"
 
 @dataclass(frozen=True)
 class LockProbe(ResultMixin):
-    """Outcome of one evaluation of the detuning parameter.
+    """Outcome of one evaluation of the detuning parameter (each field's unit and meaning
+    in its metadata: :meth:`units`)."""
 
-    Attributes
-    ----------
-    delta : float
-        Value of the detuning parameter (its own unit, e.g. Hz for a supply frequency).
-    locked : bool
-        Whether the phase difference is locked at this value.
-    theta : float or None
-        Locked phase difference in [0, 2 pi) [rad]; None when not locked.
-    drift : float
-        Mean drift rate of the phase difference [rad/s] (0 when locked).
-    error : str or None
-        Message when the evaluation failed (then ``locked`` is False).
-    """
-
-    delta: float = quantity(DELTA, "value of the detuning parameter")
-    locked: bool = quantity("", "the phase difference is locked")
-    theta: float | None = quantity("rad", "locked phase difference", default=None)
-    drift: float = quantity("rad/s", "drift rate of the phase difference", default=0.0)
-    error: str | None = quantity("", "why the evaluation failed", default=None)
+    delta: float = quantity(DELTA, "value of the detuning parameter (its own unit, e.g. Hz "
+                                   "for a supply frequency)")
+    locked: bool = quantity("", "the phase difference is locked at this value")
+    theta: float | None = quantity("rad", "locked phase difference in [0, 2 pi); None when "
+                                          "not locked", default=None)
+    drift: float = quantity("rad/s", "mean drift rate of the phase difference (0 when "
+                                     "locked)", default=0.0)
+    error: str | None = quantity("", "why the evaluation failed (then locked is False)",
+                                 default=None)
 
 
 @dataclass(frozen=True)
