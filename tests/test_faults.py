@@ -320,9 +320,11 @@ CASES: tuple[Case, ...] = (
     C("reproduce-on-a-full-disk", ("reproduce", "--quick", "--out", "{mnt}/rep"), 1,
       "No space left on device", mount="full:300k"),
     # -- Ctrl-C ------------------------------------------------------------------------
-    C("simulate-ctrl-c", ("simulate", "--t-end", "1000", "--out", "{tmp}/x.nc"), 130,
-      # (under load the signal may come before the run starts: either way nothing written)
-      "nothing was written", interrupt_after=4.0,
+    C("simulate-ctrl-c", ("simulate", "--t-end", "3000", "--out", "{tmp}/x.nc"), 130,
+      # 3000 s take several seconds of integration even with the fast method, so the
+      # signal comes during the run (under load it may come before the run starts: either
+      # way nothing is written)
+      "nothing was written", interrupt_after=2.0,
       absent=("x.nc",)),
     C("sweep-ctrl-c",
       ("sweep", "--axis", "kpsi1=3e4:8e4:400", "--simulate", "--t-end", "20", "--workers", "1",
