@@ -77,7 +77,9 @@ import numpy as np
 from scipy import optimize
 
 from vibrosync._json import ResultMixin, quantity
+from vibrosync._numeric import TWO_PI
 from vibrosync.analysis.averaging import (
+    LockingCurve,
     _curve_roots,
     _extrema,
     _fourier_eval,
@@ -85,7 +87,12 @@ from vibrosync.analysis.averaging import (
     detune,
     torque_per_hz,
 )
-from vibrosync.analysis.period_map import _newton
+from vibrosync.analysis.period_map import (
+    HOMOTOPY_INERTIA,
+    WARMUP_PERIODS,
+    _newton,
+    continue_to_zero,
+)
 from vibrosync.errors import AveragingError
 from vibrosync.machine.motors import DQMotor, KlossMotor
 from vibrosync.machines import compiled
@@ -99,8 +106,6 @@ from vibrosync.simulation.backends import MAX_DISPLACEMENT, MAX_SWING
 
 __all__ = ["LockedState", "MachineAveraging", "machine_averaging", "STEPS_PER_PERIOD"]
 
-TWO_PI = 2.0 * math.pi
-
 #: Fixed steps per fundamental period (least; doubled for fast modes, :func:`_auto_steps`),
 #: the choice of :data:`vibrosync.analysis.period_map.STEPS_PER_PERIOD`.
 STEPS_PER_PERIOD = 256
@@ -112,13 +117,6 @@ MAX_NEWTON = 12
 
 #: Halvings of a failed continuation step in theta before a fresh start is tried.
 CONTINUATION_DEPTH = 4
-
-#: Periods integrated from the constant-speed start before Newton.
-WARMUP_PERIODS = 8
-
-#: Extra rotor inertia at the start of the inertia continuation, in units of the larger
-#: rotor inertia.
-HOMOTOPY_INERTIA = 100.0
 
 #: Default number of frozen phase differences.
 DEFAULT_N_THETA = 24
@@ -134,7 +132,7 @@ class LockedState(ResultMixin):
 
 
 @dataclass(frozen=True)
-class MachineAveraging(ResultMixin):
+class MachineAveraging(LockingCurve, ResultMixin):
     """The locking curve of exciter j's motor against exciter i (module docstring)."""
 
     machine: str = quantity("", "machine name")
@@ -163,40 +161,9 @@ class MachineAveraging(ResultMixin):
                                        repr=False)
 
     @property
-    def half_width(self) -> float:
-        """Half-width of the locking range [Hz]."""
-        return 0.5 * (self.locked_range[1] - self.locked_range[0])
-
-    @property
-    def center(self) -> float:
-        """Centre of the locking range [Hz]."""
-        return 0.5 * (self.locked_range[0] + self.locked_range[1])
-
-    @property
     def torque_amplitude(self) -> float:
         """Half-width times torque_per_hz [N*m]: the theta-dependent torque amplitude."""
         return self.half_width * self.torque_per_hz
-
-    def curve(self, theta: Any) -> np.ndarray:
-        """The Fourier fit of f(theta) [Hz] at ``theta`` [rad]."""
-        return _fourier_eval(self.fourier, np.asarray(theta, dtype=float))
-
-    def slope(self, theta: Any) -> np.ndarray:
-        """d f / d theta of the fit [Hz/rad] (< 0: stable branch)."""
-        return _fourier_eval(self.fourier, np.asarray(theta, dtype=float), derivative=True)
-
-    def locked_theta(self, f_supply: float) -> float:
-        """Stable locked theta [rad, in [0, 2 pi)] with exciter j's motor at ``f_supply``
-        [Hz]: the falling crossing of the fit nearest to theta_center; NaN outside the
-        locking range."""
-        if not np.all(np.isfinite(self.fourier)):
-            return float("nan")
-        cross = _curve_roots(self.fourier, float(f_supply))
-        cross = cross[_fourier_eval(self.fourier, cross, derivative=True) < 0]
-        if cross.size == 0:
-            return float("nan")
-        d = np.abs(np.angle(np.exp(1j * (cross - self.theta_center))))
-        return float(cross[int(np.argmin(d))])
 
 
 @dataclass(frozen=True)
@@ -460,20 +427,9 @@ def _fresh(sh: _Shooter, theta: float, tol: float, exact_rotation: bool) -> _Orb
     orb = _solve(big, theta, y0, T0, f0, s, theta, tol)
     if not orb.converged:
         return orb
-    done, queue = 1.0, [0.3, 0.1, 0.03, 0.01, 3e-3, 1e-3, 3e-4, 1e-4, 0.0]
-    while queue:
-        frac = queue[0]
-        trial = _solve(at(frac) if frac > 0 else sh, theta, orb.state, orb.period, orb.f,
-                       s, orb.theta0, tol)
-        if trial.converged:
-            orb, done = trial, frac
-            queue.pop(0)
-            continue
-        mid = math.sqrt(done * frac) if frac > 0 else 0.5 * done
-        if done - mid < 1e-9 or len(queue) > 40:
-            return trial
-        queue.insert(0, mid)
-    return orb
+    return continue_to_zero(
+        lambda frac, prev: _solve(at(frac) if frac > 0 else sh, theta, prev.state,
+                                  prev.period, prev.f, s, prev.theta0, tol), orb)
 
 
 def machine_averaging(
