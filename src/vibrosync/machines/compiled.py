@@ -40,7 +40,8 @@ from typing import Any
 
 from vibrosync.machines.equations import Structure, derive
 
-__all__ = ["load", "load_template", "source", "instantiate", "cache_dir", "GENERATOR_VERSION"]
+__all__ = ["load", "load_template", "source", "instantiate", "cache_dir", "prune_cache",
+           "cache_digest", "GENERATOR_VERSION"]
 
 #: Bumped when the generated code changes shape (part of the cache key).
 GENERATOR_VERSION = 2
@@ -324,3 +325,37 @@ def _load_text(key: str, text_of: Any) -> ModuleType:
     spec.loader.exec_module(mod)
     _loaded[key] = mod
     return mod
+
+
+def cache_digest() -> str:
+    """The digest that ends the file names of this version's generated modules."""
+    return _deps_digest()
+
+
+def prune_cache(folder: Path | None = None) -> tuple[int, int]:
+    """Remove the generated modules that this version of the package no longer loads.
+
+    A module's file name ends with the digest of the generator, the stepper and the files
+    its code inlines (:func:`_deps_digest`); every change to them (a new release) writes new
+    modules beside the old ones.  This removes the modules (``machine_*.py``) whose digest
+    is not the current one, with Numba's cache files of them (``__pycache__/machine_*``).
+    Another installed version of the package sharing the folder regenerates its own on
+    first use.  Returns (files removed, bytes freed).
+    """
+    folder = cache_dir() if folder is None else Path(folder)
+    current = cache_digest()
+    stale = [f for f in folder.glob("machine_*.py")
+             if not f.stem.endswith("_" + current)]
+    victims = list(stale)
+    pycache = folder / "__pycache__"
+    for f in stale:
+        victims += pycache.glob(f.stem + ".*")
+    n, freed = 0, 0
+    for f in victims:
+        try:
+            size = f.stat().st_size
+            f.unlink()
+        except OSError:  # gone already (another process) or not ours to remove
+            continue
+        n, freed = n + 1, freed + size
+    return n, freed
