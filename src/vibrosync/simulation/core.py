@@ -453,8 +453,9 @@ def _finish(run: _Run, status: str, t_fail: float | None, k_out: int, stats: Any
 
 def _dataset(params, pair, n_states, t, arr) -> xr.Dataset:
     """The samples as a Dataset.  The variables are built from NumPy arrays directly
-    (``fastpath``): xarray's check of other array types imports ``dask.array`` when
-    dask is installed, a third of a second at the first run of a process."""
+    (``fastpath``) and the time index by :func:`time_coordinate`: xarray's checks of other
+    array types import dask when it is installed, a third of a second at the first run of
+    a process."""
     n = N_MECH + sum(n_states)
     units = {"x1": "m", "y1": "m", "psi1": "rad", "x2": "m", "y2": "m", "psi2": "rad",
              "phi1": "rad", "phi2": "rad"}
@@ -477,5 +478,13 @@ def _dataset(params, pair, n_states, t, arr) -> xr.Dataset:
             dims = ("t", f"motor{i + 1}_state")
             data[f"motor{i + 1}_states"] = var(dims, arr[:, k:k + n_states[i]], {})
             k += n_states[i]
-    ds = xr.Dataset(data, coords={"t": var("t", t, {"units": "s"})})
-    return ds
+    return xr.Dataset(data, coords=time_coordinate(var("t", t, {"units": "s"})))
+
+
+def time_coordinate(t: xr.Variable) -> xr.Coordinates:
+    """The time coordinate of a run's samples with its index built here (xarray would
+    otherwise check the values for a dask array, importing dask at a process's first run)."""
+    import pandas as pd
+
+    index = xr.indexes.PandasIndex(pd.Index(t.values, name="t"), "t")
+    return xr.Coordinates({"t": t}, indexes={"t": index})

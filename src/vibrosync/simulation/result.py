@@ -250,10 +250,13 @@ class SimulationResult:
             raise ValueError(
                 f"window [{t0}, {t1}] s outside the simulated interval [{t[0]}, {t[-1]}] s"
             )
-        sel = (t >= t0 - 1e-12) & (t <= t1 + 1e-12)
-        if sel.sum() < 3:
+        # the samples are in time order, so the window is one slice (a slice also spares
+        # xarray's check for dask arrays, which imports dask at a process's first window)
+        i0 = int(np.searchsorted(t, t0 - 1e-12, side="left"))  # first t >= t0 - 1e-12
+        i1 = int(np.searchsorted(t, t1 + 1e-12, side="right"))  # past the last t <= t1 + ...
+        if i1 - i0 < 3:
             raise ValueError(f"window [{t0}, {t1}] s holds fewer than 3 samples")
-        return self.data.isel(t=np.flatnonzero(sel))
+        return self.data.isel(t=slice(i0, i1))
 
     def mean_speeds(self, t0: float, t1: float) -> np.ndarray:
         """Mean rotor speeds [EB1, EB2] over [t0, t1] (rad/s; trapezoidal mean of dphi)."""
