@@ -106,3 +106,23 @@ def test_a_bad_machine_file_names_its_field(cli, tmp_path):
     r = cli("modes", "--machine", f)
     assert r.exit_code == 2
     assert "mass = -1" in r.stderr and "unit: kg" in r.stderr
+
+
+@pytest.mark.parametrize("argv, dropped", [
+    (("lock-range", "--motor", "dq"), "--motor"),
+    (("simulate", "--preset", "fig9", "--t-end", "1"), "--preset"),
+    (("sync", "--preset", "fig8"), "--preset"),
+])
+def test_machine_refuses_the_built_in_machines_options(cli, argv, dropped) -> None:
+    """A machine file names its own bodies and motors: --preset and --motor given with
+    --machine are refused in one line, not silently ignored."""
+    r = cli(*argv, "--machine", EXAMPLES / "linear-screen.toml", "--json")
+    assert r.exit_code == 2, r.output + r.stderr
+    assert f"drop {dropped}" in r.stderr and r.stdout == ""
+
+
+def test_sweep_refuses_method_without_simulate(cli, tmp_path) -> None:
+    r = cli("sweep", "--axis", "kpsi1=3e4:5e4:3", "--quantity", "H1", "--method", "dop853",
+            "--store", tmp_path / "s.zarr")
+    assert r.exit_code == 2 and "--method chooses the integrator of --simulate" in r.stderr
+    assert not (tmp_path / "s.zarr").exists()

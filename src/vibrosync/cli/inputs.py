@@ -29,7 +29,18 @@ __all__ = [
     "scalar_params",
     "check_physical",
     "check_t_end",
+    "given_option",
 ]
+
+
+def given_option(option: str) -> bool:
+    """True if the user gave the option of parameter ``option`` on the command line (False
+    outside a command)."""
+    try:
+        from typer.main import get_current_context
+    except ImportError:  # pragma: no cover - another typer layout
+        return False
+    return get_current_context(silent=True) is not None and _given(option)
 
 
 def _given(option: str) -> bool:

@@ -33,6 +33,7 @@ from typing import Annotated, Any
 
 import typer
 
+from vibrosync.cli.inputs import given_option
 from vibrosync.cli.output import emit, fmt, print_json, print_table
 from vibrosync.errors import CliError
 
@@ -46,11 +47,20 @@ MachineOpt = Annotated[
 ]
 
 
+#: Options of the built-in machine that a machine file replaces (parameter, option).
+_BUILT_IN_OPTIONS = (("preset_name", "--preset"), ("motor", "--motor"))
+
+
 def refuse_parameter_options(config: Any, sets: Any) -> None:
-    """--machine replaces the parameter options."""
+    """--machine replaces the parameter options: --config and --set, and --preset and
+    --motor where the user gave them (the file names its own bodies and motors)."""
     if config is not None or sets:
         raise CliError("--machine describes the whole machine: drop --config and --set "
                        "(edit the machine file instead)")
+    given = [opt for name, opt in _BUILT_IN_OPTIONS if given_option(name)]
+    if given:
+        raise CliError(f"--machine describes the whole machine, motors included: drop "
+                       f"{' and '.join(given)} (edit the machine file instead)")
 
 
 def _load(path: Path) -> Any:

@@ -26,6 +26,7 @@ from vibrosync.cli.inputs import (
     build_motors,
     check_physical,
     check_t_end,
+    given_option,
     require_scalar,
 )
 from vibrosync.cli.options import (
@@ -107,6 +108,9 @@ def sweep_cmd(
         axes[name] = values
     if simulate == (quantity is not None):
         raise CliError("give exactly one of --quantity NAMES or --simulate")
+    if not simulate and given_option("method"):
+        raise CliError("--method chooses the integrator of --simulate sweeps; closed-form "
+                       "quantities integrate nothing")
     if scheduler is not None and workers is not None:
         raise CliError("--scheduler and --workers exclude each other")
     if workers is not None and workers < 1:
