@@ -14,30 +14,41 @@ import pytest
 import sympy as sp
 
 from vibrosync.machine import dynamics as dyn
+from vibrosync.machine.fast_rhs import fast_rhs, pack_fast
 from vibrosync.machine.motors import KlossMotor, table2_motors
 from vibrosync.theory.params import ParameterError, preset
 
 OPTIONS = list(itertools.product((True, False), ("paper", "eq1")))
 
 
-def random_states(rng: np.random.Generator, n: int) -> np.ndarray:
-    scale = np.array([1e-2] * 6 + [3.0, 3.0] + [0.5] * 6 + [50.0, 150.0])
-    return rng.normal(size=(n, 16)) * scale
+def _reference_rhs(y, P, kinds, mp, dy, te):
+    dyn.machine_rhs(0.0, y, P, kinds, mp, mp, dy, te)
 
 
+def _fast_rhs(y, P, kinds, mp, dy, te):
+    fast_rhs(0.0, y, pack_fast(P, kinds, mp, mp), dy, te)
+
+
+#: the compiled right-hand sides and the rotor-angle scales of their states (the fast one's
+#: unbounded angles reach its sincos argument reduction)
+RHS = {"reference": (_reference_rhs, (3.0, 3.0)), "fast": (_fast_rhs, (3000.0, 9000.0))}
+
+
+@pytest.mark.parametrize("rhs", list(RHS))
 @pytest.mark.parametrize("exact,mount", OPTIONS)
 @pytest.mark.parametrize("name", ["fig8", "fig9"])
-def test_compiled_rhs_equals_symbolic(exact, mount, name):
+def test_compiled_rhs_equals_symbolic(exact, mount, name, rhs, random_states):
+    evaluate, angles = RHS[rhs]
     p = preset(name, jo1=1e-3, jo2=2e-3, a21=0.6)  # jo > 0 and unequal EBs: all terms live
     nm = dyn.numpy_model(p, exact_rotation=exact, mount=mount)
     P = dyn.pack_params(p, exact_rotation=exact, mount=mount)
     rng = np.random.default_rng(7)
     mp = np.zeros(1)
-    for y in random_states(rng, 15):
+    for y in random_states(rng, 15, angles):
         for k1, k2 in ((-1, -1), (0, 0), (0, -1), (-1, 0)):
             dy = np.zeros(16)
             te = np.zeros(2)
-            dyn.machine_rhs(0.0, y, P, np.array([k1, k2, 0, 0]), mp, mp, dy, te)
+            evaluate(y, P, np.array([k1, k2, 0, 0]), mp, dy, te)
             qdd, te_ref = nm.accelerations(y[:8], y[8:], (0.0, 0.0), (k1 == 0, k2 == 0))
             np.testing.assert_array_equal(dy[:8], y[8:])
             # round-off: accelerations up to ~1e4 (rotors at 150 rad/s, r = 0.05 m)
@@ -45,7 +56,7 @@ def test_compiled_rhs_equals_symbolic(exact, mount, name):
             np.testing.assert_allclose(te, te_ref, rtol=1e-11, atol=1e-10)
 
 
-def test_compiled_rhs_with_kloss_motors():
+def test_compiled_rhs_with_kloss_motors(random_states):
     p = preset("fig9")
     motors = table2_motors(p, kind="kloss", rated_torque=(8.0, 20.0))
     P = dyn.pack_params(p)
@@ -63,7 +74,7 @@ def test_compiled_rhs_with_kloss_motors():
 
 
 @pytest.mark.parametrize("exact,mount", OPTIONS)
-def test_mass_matrix_symmetric_positive_definite(exact, mount):
+def test_mass_matrix_symmetric_positive_definite(exact, mount, random_states):
     sym = dyn.derive_equations(exact, mount)
     assert sym.mass_matrix == sym.mass_matrix.T  # symbolically symmetric (Hessian of T)
     rng = np.random.default_rng(11)

@@ -1,14 +1,13 @@
 """The fast right-hand side (vibrosync.machine.fast_rhs) and its sin/cos (machine.trig).
 
 The fast right-hand side rearranges the reference one (vibrosync.machine.rhs) for speed;
-it is checked here against the SymPy derivation of Eq. 5-6 (Hou et al., Machines 2025,
-13, 534) like the reference, and against the reference with the motor models, to
-round-off.  sincos is checked against the C library's sin and cos.
+it is checked against the SymPy derivation of Eq. 5-6 (Hou et al., Machines 2025,
+13, 534) beside the reference in tests/test_dynamics.py, and here against the reference
+with the motor models, to round-off.  sincos is checked against the C library's sin and cos.
 """
 
 from __future__ import annotations
 
-import itertools
 import math
 
 import numba
@@ -20,8 +19,6 @@ from vibrosync.machine.fast_rhs import fast_rhs, pack_fast
 from vibrosync.machine.motors import table2_motors
 from vibrosync.machine.trig import REDUCTION_LIMIT, sincos
 from vibrosync.theory.params import preset
-
-OPTIONS = list(itertools.product((True, False), ("paper", "eq1")))
 
 
 @numba.njit
@@ -66,33 +63,8 @@ def test_sincos_outside_the_reduction_uses_the_c_library():
         np.testing.assert_array_equal(c, np.cos(x))
 
 
-def random_states(rng: np.random.Generator, n: int) -> np.ndarray:
-    scale = np.array([1e-2] * 6 + [3000.0, 9000.0] + [0.5] * 6 + [50.0, 150.0])
-    return rng.normal(size=(n, 16)) * scale
-
-
-@pytest.mark.parametrize("exact,mount", OPTIONS)
-@pytest.mark.parametrize("name", ["fig8", "fig9"])
-def test_fast_rhs_equals_symbolic(exact, mount, name):
-    p = preset(name, jo1=1e-3, jo2=2e-3, a21=0.6)  # jo > 0 and unequal EBs: all terms live
-    nm = dyn.numpy_model(p, exact_rotation=exact, mount=mount)
-    P = dyn.pack_params(p, exact_rotation=exact, mount=mount)
-    rng = np.random.default_rng(7)
-    mp = np.zeros(1)
-    for y in random_states(rng, 15):
-        for k1, k2 in ((-1, -1), (0, 0), (0, -1), (-1, 0)):
-            Q = pack_fast(P, np.array([k1, k2, 0, 0]), mp, mp)
-            dy = np.zeros(16)
-            te = np.zeros(2)
-            fast_rhs(0.0, y, Q, dy, te)
-            qdd, te_ref = nm.accelerations(y[:8], y[8:], (0.0, 0.0), (k1 == 0, k2 == 0))
-            np.testing.assert_array_equal(dy[:8], y[8:])
-            np.testing.assert_allclose(dy[8:], qdd, rtol=1e-11, atol=1e-10)
-            np.testing.assert_allclose(te, te_ref, rtol=1e-11, atol=1e-10)
-
-
 @pytest.mark.parametrize("kind", ["kloss", "dq"])
-def test_fast_rhs_equals_reference_with_motors(kind):
+def test_fast_rhs_equals_reference_with_motors(kind, random_states):
     p = preset("fig9")
     motors = table2_motors(p, kind=kind, rated_torque=(8.0, 20.0))
     P = dyn.pack_params(p)
@@ -102,7 +74,7 @@ def test_fast_rhs_equals_reference_with_motors(kind):
     Q = pack_fast(P, kinds, mp1, mp2)
     rng = np.random.default_rng(3)
     n = 16 + sum(ns)
-    for y16 in random_states(rng, 20):
+    for y16 in random_states(rng, 20, (3000.0, 9000.0)):
         y = np.concatenate([y16, rng.normal(size=n - 16)])
         y[14:16] = motors[0].synchronous_speed * 0.97, motors[1].synchronous_speed * 0.98
         dy, te = np.zeros(n), np.zeros(2)
