@@ -95,14 +95,12 @@ from vibrosync.analysis.period_map import (
 )
 from vibrosync.errors import AveragingError
 from vibrosync.machine.motors import DQMotor, KlossMotor
-from vibrosync.machines import compiled
 from vibrosync.machines.description import Machine
-from vibrosync.machines.equations import pack, structure
+from vibrosync.machines.equations import structure
 from vibrosync.machines.linear import linear_model, single_response
 from vibrosync.machines.motors import operating_speeds, sized_motors
-from vibrosync.machines.results import Run
+from vibrosync.machines.simulate import make_run
 from vibrosync.machines.sync import vibration_loads
-from vibrosync.simulation.backends import MAX_DISPLACEMENT, MAX_SWING
 
 __all__ = ["LockedState", "MachineAveraging", "machine_averaging", "STEPS_PER_PERIOD"]
 
@@ -190,21 +188,10 @@ class _Shooter:
         self.p, self.q, self.g = ni // g, nj // g, g
         self.n_q = machine.n_coordinates
         self.nb3 = 3 * len(machine.bodies)
-        ns = [int(m.n_states) for m in motors]
-        self.size = 2 * self.n_q + sum(ns)
-        offsets = [2 * self.n_q, 2 * self.n_q + ns[0]]
+        self.size = 2 * self.n_q + sum(int(m.n_states) for m in motors)
         st = structure(machine, exact_rotation=exact_rotation)
+        self.run = make_run(machine, st, motors, extra_inertia=extra_inertia)  # stall off
         inertia = tuple(float(getattr(m, "inertia", 0.0)) + extra_inertia for m in motors)
-        P = pack(machine, st, extra_inertia=inertia)
-        kinds = np.array([int(m.kind) for m in motors] + ns + offsets, dtype=np.int64)
-        self.width = max(int(np.asarray(m.pack()).size) for m in motors)
-        MP = np.zeros((2, self.width))
-        for k, m in enumerate(motors):
-            row = np.asarray(m.pack(), dtype=np.float64)
-            MP[k, :row.size] = row
-        limits = np.zeros(6)  # stall windows 0: off
-        limits[0], limits[1] = MAX_DISPLACEMENT, MAX_SWING
-        self.run = Run(compiled.load(st), P, kinds, MP, limits, self.n_q, self.nb3)
         self.steps = int(steps)
         self.iphi, self.jphi = self.nb3 + i, self.nb3 + j
         self.iw, self.jw = self.n_q + self.iphi, self.n_q + self.jphi

@@ -40,7 +40,7 @@ from vibrosync.simulation.backends import (
 from vibrosync.simulation.core import ATOL_RANGE, DOP853_STABILITY, RTOL_RANGE
 from vibrosync.simulation.events import Kick
 
-__all__ = ["MachineKick", "simulate_machine", "initial_state"]
+__all__ = ["MachineKick", "simulate_machine", "initial_state", "make_run"]
 
 
 @dataclass(frozen=True)
@@ -157,6 +157,29 @@ def _fastest_mode(machine: Machine) -> float:
     return float(np.max(np.abs(np.linalg.eigvals(sysm))))
 
 
+def make_run(machine: Machine, st: Any, motors: Sequence[Any], *,
+             extra_inertia: float = 0.0) -> Run:
+    """The compiled module of structure ``st`` with ``machine``'s packed data for
+    ``motors`` (one per exciter): each motor's own rotor inertia, plus ``extra_inertia``
+    (kg*m^2), added to its exciter's; the motors' electrical states in exciter order after
+    q and q'; limits: the simulator's largest displacement and swing, stall windows off
+    (0; :func:`simulate_machine` sets them for real motors)."""
+    n_q, ne = machine.n_coordinates, len(motors)
+    n_states = [int(m.n_states) for m in motors]
+    offsets = [2 * n_q + sum(n_states[:i]) for i in range(ne)]
+    inertia = tuple(float(getattr(m, "inertia", 0.0)) + extra_inertia for m in motors)
+    P = pack(machine, st, extra_inertia=inertia)
+    kinds = np.array([int(m.kind) for m in motors] + n_states + offsets, dtype=np.int64)
+    width = max([int(np.asarray(m.pack()).size) for m in motors] + [1])
+    MP = np.zeros((max(ne, 1), width))
+    for i, m in enumerate(motors):
+        p = np.asarray(m.pack(), dtype=np.float64)
+        MP[i, :p.size] = p
+    lim = np.zeros(2 + 2 * max(ne, 1))
+    lim[0], lim[1] = MAX_DISPLACEMENT, MAX_SWING
+    return Run(compiled.load(st), P, kinds, MP, lim, n_q, 3 * len(machine.bodies))
+
+
 def simulate_machine(
     machine: Machine,
     *,
@@ -213,44 +236,31 @@ def simulate_machine(
             raise ParameterError(f"initial_state: the speed of exciter {name!r} differs from "
                                  f"its ideal drive's {float(m.speed)!r} (unit: rad/s)",
                                  field_name="initial_state")
+    st = structure(machine, exact_rotation=exact_rotation)
+    run = make_run(machine, st, mots)
     y0 = np.zeros(n)
     y0[:2 * n_q] = mech
-    offsets = []
-    k = 2 * n_q
     for i, m in enumerate(mots):
-        offsets.append(k)
         if m.n_states:
+            k = int(run.kinds[2 * ne + i])  # where the motor's electrical states start
             y0[k:k + m.n_states] = np.asarray(m.initial_states(float(mech[n_q + nb3 + i])))
-            k += m.n_states
-    st = structure(machine, exact_rotation=exact_rotation)
-    inertia = tuple(float(getattr(m, "inertia", 0.0)) for m in mots)
-    P = pack(machine, st, extra_inertia=inertia)
-    kinds = np.array([int(m.kind) for m in mots] + n_states + offsets, dtype=np.int64)
-    width = max([int(np.asarray(m.pack()).size) for m in mots] + [1])
-    MP = np.zeros((max(ne, 1), width))
-    for i, m in enumerate(mots):
-        p = np.asarray(m.pack(), dtype=np.float64)
-        MP[i, :p.size] = p
-    lim = np.zeros(2 + 2 * max(ne, 1))
-    lim[0], lim[1] = MAX_DISPLACEMENT, MAX_SWING
-    for i, m in enumerate(mots):
+    for i, m in enumerate(mots):  # the stall rule of the simulator for real motors
         if int(m.kind) in (1, 2):
             ws = float(m.synchronous_speed)
-            lim[2 + 2 * i] = STALL_PERIODS * 2.0 * math.pi / ws
-            lim[3 + 2 * i] = STALL_BELOW * ws
+            run.limits[2 + 2 * i] = STALL_PERIODS * 2.0 * math.pi / ws
+            run.limits[3 + 2 * i] = STALL_BELOW * ws
     m_out = int(math.floor(t_end / sample_dt + 1e-9)) + 1
     t_out = np.arange(m_out) * sample_dt
     if t_end - t_out[-1] > 1e-9 * sample_dt:
         t_out = np.append(t_out, t_end)
     out = np.full((t_out.size, n + ne), np.nan)
-    mod = compiled.load(st)
-    run = Run(mod, P, kinds, MP, lim, n_q, nb3)
     status, t_fail, k_out, stats, message = run.integrate(
         y0, t_end, kicks, t_out, out, rtol, atol, max_step, progress)
     options = {"rtol": rtol, "atol": atol, "exact_rotation": bool(exact_rotation),
                "sample_dt": sample_dt, "t_end": t_end,
                "max_step": None if math.isinf(max_step) else max_step,
-               "motor_inertia": list(inertia), "structure": st.key}
+               "motor_inertia": [float(getattr(m, "inertia", 0.0)) for m in mots],
+               "structure": st.key}
     return MachineSimulation(machine=machine, motors=mots, t=t_out[:k_out],
                              states=out[:k_out], n_states=tuple(n_states), stats=stats,
                              status=status, message=message, t_fail=t_fail,
