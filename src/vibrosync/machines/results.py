@@ -26,6 +26,7 @@ from vibrosync.errors import ParameterError, SimulationError
 from vibrosync.integrate.status import Status
 from vibrosync.machines.description import Machine
 from vibrosync.machines.linear import STANDARD_GRAVITY, PathMetrics
+from vibrosync.simulation.core import time_coordinate
 from vibrosync.simulation.events import run_segments
 from vibrosync.simulation.result import LOCK_DRIFT_TOL, SolverStats, _linear_fit, _period_mean
 
@@ -162,7 +163,8 @@ class MachineSimulation:
             data[f"{body}.d{k}"] = ("t", self.coordinate(f"{body}.d{k}"), {"units": unit + "/s"})
         for e in self.machine.exciters:
             data[f"{e.name}.Te"] = ("t", self.torque(e.name), {"units": "N*m"})
-        return xr.Dataset(data, coords={"t": ("t", self.t, {"units": "s"})})
+        t = xr.Variable("t", np.asarray(self.t, dtype=float), {"units": "s"})
+        return xr.Dataset(data, coords=time_coordinate(t))
 
     def to_simulation_result(self, params: Any, mount: str = "paper") -> Any:
         """A run of the paper's machine as :class:`vibrosync.simulation.SimulationResult`
