@@ -33,6 +33,7 @@ __all__ = [
     "LockRange",
     "AdlerFit",
     "bracket_lock_range",
+    "bracket_steps",
     "fit_adler",
     "adler_theta",
     "simulated_lock_range",
@@ -435,6 +436,22 @@ def parameter_unit(motors: object, parameter: str) -> str:
     return ""
 
 
+def bracket_steps(parameter: str, start: float, step: float | None,
+                  tolerance: float | None) -> tuple[float, float]:
+    """The first step of the bracket search and the edge tolerance of a locking-range
+    search from ``start``: the given ones (finite and > 0), else 2e-4 of ``start`` and
+    step/32 (units of ``parameter``)."""
+    for name, value in (("step", step), ("tolerance", tolerance)):
+        if value is not None and not (math.isfinite(float(value)) and float(value) > 0):
+            raise ParameterError(f"{name} = {value!r}: must be finite and > 0 (unit of "
+                                 f"{parameter})", field_name=name)
+    step = abs(start) * 2e-4 if step is None else float(step)
+    if step == 0:
+        raise ParameterError(f"parameter {parameter!r} is 0, so the default step (2e-4 of "
+                             "it) is 0: give an explicit step", field_name="step")
+    return step, step / 32 if tolerance is None else float(tolerance)
+
+
 def simulated_lock_range(
     params: object,
     *,
@@ -481,21 +498,7 @@ def simulated_lock_range(
             f"parameter = {parameter!r}: {type(pair[i]).__name__} has no {attr!r}"
         )
     start = float(getattr(pair[i], attr))
-    if step is not None and not (math.isfinite(float(step)) and float(step) > 0):
-        raise ParameterError(f"step = {step!r}: must be finite and > 0 (unit of {parameter})",
-                             field_name="step")
-    if tolerance is not None and not (math.isfinite(float(tolerance)) and float(tolerance) > 0):
-        raise ParameterError(
-            f"tolerance = {tolerance!r}: must be finite and > 0 (unit of {parameter})",
-            field_name="tolerance",
-        )
-    step = abs(start) * 2e-4 if step is None else float(step)
-    if step == 0:
-        raise ParameterError(
-            f"parameter {parameter!r} is 0, so the default step (2e-4 of it) is 0: give an "
-            "explicit step"
-        )
-    tolerance = step / 32 if tolerance is None else float(tolerance)
+    step, tolerance = bracket_steps(parameter, start, step, tolerance)
     opts = dict(simulate_options or {})
 
     from vibrosync.machine.motors import replace_motor_field

@@ -30,13 +30,12 @@ The lock is judged on the last ``window`` seconds of each probe:
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import fields
 from typing import Any
 
 from vibrosync._numeric import TWO_PI
-from vibrosync.analysis.locking import LockProbe, LockRange, bracket_lock_range
+from vibrosync.analysis.locking import LockProbe, LockRange, bracket_lock_range, bracket_steps
 from vibrosync.errors import ParameterError
 
 __all__ = ["machine_lock_range", "machine_parameter", "machine_parameter_unit"]
@@ -122,15 +121,7 @@ def machine_lock_range(
                              f"its harmonic ({ex[i].harmonic}) to lock to",
                              field_name="parameter")
     start = float(getattr(motors[i], attr))
-    for name, value in (("step", step), ("tolerance", tolerance)):
-        if value is not None and not (math.isfinite(float(value)) and float(value) > 0):
-            raise ParameterError(f"{name} = {value!r}: must be finite and > 0 (unit of "
-                                 f"{parameter})", field_name=name)
-    step = abs(start) * 2e-4 if step is None else float(step)
-    if step == 0:
-        raise ParameterError(f"parameter {parameter!r} is 0, so the default step (2e-4 of "
-                             "it) is 0: give an explicit step", field_name="step")
-    tolerance = step / 32 if tolerance is None else float(tolerance)
+    step, tolerance = bracket_steps(parameter, start, step, tolerance)
 
     def probe(value: float) -> LockProbe:
         trial = list(motors)
