@@ -43,6 +43,7 @@ LAYERS: dict[str, int] = {
     "vibrosync.machines.builtin": 2,
     "vibrosync.machines.linear": 2,
     "vibrosync.machines.sync": 2,
+    "vibrosync.machines.paths": 2,  # field paths of a description (sweep axes)
     "vibrosync.machines.motors": 2,
     "vibrosync.machines.equations": 2,
     # 3: the system block of generated machines (the one stepper's hooks) and the module

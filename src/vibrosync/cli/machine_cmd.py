@@ -37,7 +37,7 @@ from vibrosync.cli.inputs import given_option
 from vibrosync.cli.output import emit, fmt, print_json, print_table
 from vibrosync.errors import CliError
 
-__all__ = ["MachineOpt", "modes", "response", "sync", "simulate", "lock_range",
+__all__ = ["MachineOpt", "modes", "response", "sync", "simulate", "lock_range", "sweep_base",
            "refuse_parameter_options"]
 
 MachineOpt = Annotated[
@@ -83,21 +83,11 @@ def modes(path: Path, config: Any, sets: Any, as_json: bool) -> None:
     emit(f"natural frequencies of {m.name}", data, units, as_json)
 
 
-def _operating_phases(m: Any) -> tuple[Any, dict[str, float]]:
-    import numpy as np
+def _operating_phases(m: Any) -> tuple[Any, dict[str, Any]]:
+    from vibrosync.machines.sync import operating_phases
 
-    from vibrosync.machines import synchronization
-
-    phases = np.zeros(len(m.exciters))
-    notes = []
-    for sa in synchronization(m):
-        idx = [m.exciter_index(n) for n in sa.exciters]
-        if sa.stable_states:
-            phases[idx] = sa.stable_states[0].phases
-        else:
-            notes.append(f"harmonic {sa.harmonic}: no stable synchronous state with balanced "
-                         "motors; phases 0 used")
-    return phases, {"notes": notes}
+    phases, notes = operating_phases(m)
+    return phases, {"notes": list(notes)}
 
 
 def response(path: Path, config: Any, sets: Any, as_json: bool) -> None:
@@ -317,3 +307,23 @@ def lock_range(path: Path, config: Any, sets: Any, param: str, t_end: float, win
                                              "center", "half_width", "fit_rms")]
     rows.append(("probes", len(data["points"]), ""))
     print_table(f"locking range of {param} ({m.name}, the file's motors)", rows)
+
+
+def sweep_base(path: Path, config: Any, sets: Any, simulate: bool) -> tuple[Any, list[str]]:
+    """``sweep --machine``: the machine of the file (the sweep's base; its axes are field
+    paths, :mod:`vibrosync.machines.paths`) and the notes on it.  --config, --set,
+    --preset, --motor, --convention and --method do not apply (the file holds the whole
+    machine and its motors; the generated machines have their own stepper)."""
+    refuse_parameter_options(config, sets)
+    given = [opt for name, opt in (("convention", "--convention"), ("method", "--method"))
+             if given_option(name)]
+    if given:
+        raise CliError(f"--machine: {' and '.join(given)} do not apply (a described "
+                       "machine has its own closed forms and its generated stepper)")
+    m = _load(path)
+    notes: list[str] = []
+    if not simulate:
+        from vibrosync.machines.sync import operating_phases
+
+        notes += operating_phases(m)[1]
+    return m, notes

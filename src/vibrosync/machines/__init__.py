@@ -7,6 +7,8 @@
 * :mod:`~vibrosync.machines.linear`: M, K, C, :func:`modes`, :func:`response` (points,
   strokes, g-levels, support forces);
 * :mod:`~vibrosync.machines.sync`: Blekhman's first-order :func:`synchronization`;
+* :mod:`~vibrosync.machines.paths`: field paths (``body.screen.mass``, ...) and
+  :func:`with_values`, the machine of one sweep point;
 * :mod:`~vibrosync.machines.equations`, :mod:`~vibrosync.machines.compiled`,
   :mod:`~vibrosync.machines.stepper`: Lagrange's equations with SymPy, the generated
   compiled right-hand side and stepper, cached per machine structure;
@@ -42,7 +44,13 @@ from vibrosync.machines.files import (
     save_machine,
 )
 from vibrosync.machines.linear import linear_model, modes, response
-from vibrosync.machines.sync import synchronization, vibration_loads, vibrational_torques
+from vibrosync.machines.paths import check_paths, field_paths, with_values
+from vibrosync.machines.sync import (
+    operating_phases,
+    synchronization,
+    vibration_loads,
+    vibrational_torques,
+)
 
 _LAZY = {
     "simulate_machine": "simulate",
@@ -71,6 +79,10 @@ __all__ = [
     "modes",
     "response",
     "synchronization",
+    "operating_phases",
+    "field_paths",
+    "check_paths",
+    "with_values",
     "vibrational_torques",
     "vibration_loads",
     *_LAZY,

@@ -380,9 +380,17 @@ class Machine:
         return tuple(out)
 
     def replace(self, **changes: Any) -> Machine:
-        """A copy with some fields changed (validated again)."""
+        """A copy with some fields changed (validated again).  A name with a dot is a
+        field path (``body.screen.mass``, ``exciter.e2.motor.f_supply``, ...:
+        :func:`vibrosync.machines.paths.with_values`), given as ``**{path: value}``."""
         import dataclasses
 
+        paths = {k: v for k, v in changes.items() if "." in k}
+        if paths:
+            from vibrosync.machines.paths import with_values
+
+            plain = {k: v for k, v in changes.items() if "." not in k}
+            return with_values(dataclasses.replace(self, **plain) if plain else self, paths)
         return dataclasses.replace(self, **changes)
 
     def with_exciter(self, name: str, **changes: Any) -> Machine:

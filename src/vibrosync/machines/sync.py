@@ -59,6 +59,7 @@ __all__ = [
     "SyncState",
     "SyncAnalysis",
     "synchronization",
+    "operating_phases",
 ]
 
 #: Two phase states closer than this are the same state, rad.
@@ -350,3 +351,21 @@ def synchronization(machine: Machine, *, harmonic: int | None = None,
         out.append(SyncAnalysis(n, n * w, tuple(machine.exciters[i].name for i in idx), T,
                                 -np.real(np.diag(T)), amp, g0, rng, tuple(states)))
     return tuple(out)
+
+
+def operating_phases(machine: Machine, analyses: tuple[SyncAnalysis, ...] | None = None,
+                     ) -> tuple[np.ndarray, tuple[str, ...]]:
+    """The phases alpha_i of the machine's operating state: each group's first stable
+    synchronous state (:func:`synchronization`, or ``analyses`` of it), 0 for an exciter
+    alone at its harmonic and for a group without a stable state (with a note saying so).
+    The phases ``response --machine`` shows the response at."""
+    phases = np.zeros(len(machine.exciters))
+    notes = []
+    for sa in synchronization(machine) if analyses is None else analyses:
+        idx = [machine.exciter_index(n) for n in sa.exciters]
+        if sa.stable_states:
+            phases[idx] = sa.stable_states[0].phases
+        else:
+            notes.append(f"harmonic {sa.harmonic}: no stable synchronous state with balanced "
+                         "motors; phases 0 used")
+    return phases, tuple(notes)
