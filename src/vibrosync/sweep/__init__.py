@@ -19,17 +19,24 @@ argument why a ``kill -9`` at any moment loses nothing and duplicates nothing).
 One concern per module (layer 6; each imports only the ones above it in this list and
 lower layers):
 
-====================  ====================================================================
-``designs``           :class:`Grid`, :class:`MonteCarlo`, the block partition of a design
-``tasks``             the worker side: one block of points evaluated, errors recorded
-``closed_forms``      the named closed-form quantities (Eq. 10-27), vectorized or per point
-``simulation_point``  one simulation per point (Section 7), motor axes
-``quantities``        the :class:`SweepQuantity` protocol, the adapter of plain callables
-``executors``         local process pool, Dask, any Executor, serial; worker start-up, Ctrl-C
-``store``             memory and Zarr sinks, the store specification and resume
-``runner``            :func:`sweep`: quantity, chunking, pending chunks, vectorized or tasks
-``summary``           :class:`SweepSummary`: status counts and distinct failures of a sweep
-====================  ====================================================================
+======================  ==================================================================
+``designs``             :class:`Grid`, :class:`MonteCarlo`, the block partition of a design
+``tasks``               the worker side: one block of points evaluated, errors recorded
+``closed_forms``        the named closed-form quantities (Eq. 10-27), vectorized or per point
+``simulation_point``    one simulation per point (Section 7), motor axes
+``quantities``          the :class:`SweepQuantity` protocol, the adapter of plain callables
+``executors``           local process pool, Dask, any Executor, serial; worker start-up, Ctrl-C
+``store``               memory and Zarr sinks, the store specification and resume
+``machine_quantities``  a described machine's closed forms and simulation per point
+``runner``              :func:`sweep`: quantity, chunking, pending chunks, vectorized or tasks
+``summary``             :class:`SweepSummary`: status counts and distinct failures of a sweep
+======================  ==================================================================
+
+A sweep of a described machine (``sweep(machine, grid, quantity=...)`` with a
+:class:`vibrosync.machines.Machine`) names its axes by field path (``body.screen.mass``,
+``support.s1.kx``, ``exciter.e2.motor.f_supply``: :mod:`vibrosync.machines.paths`) and
+evaluates the machine's quantities (:mod:`vibrosync.sweep.machine_quantities`) with the
+same runner, Dataset layout, stores, executors and failure records.
 
 The function :func:`sweep` shares its name with this package: ``from vibrosync.sweep import
 sweep`` and ``vibrosync.sweep.sweep(...)`` are the function (no submodule is called
@@ -52,6 +59,10 @@ from vibrosync.sweep.designs import MonteCarlo as MonteCarlo
 from vibrosync.sweep.executors import PARENT_POLL_S as PARENT_POLL_S
 from vibrosync.sweep.executors import SCHEDULER_TIMEOUT as SCHEDULER_TIMEOUT
 from vibrosync.sweep.executors import shutdown_pools as shutdown_pools
+from vibrosync.sweep.machine_quantities import MACHINE_QUANTITIES as MACHINE_QUANTITIES
+from vibrosync.sweep.machine_quantities import MachineClosedForm as MachineClosedForm
+from vibrosync.sweep.machine_quantities import MachineSimulationPoint as MachineSimulationPoint
+from vibrosync.sweep.machine_quantities import machine_closed_form as machine_closed_form
 from vibrosync.sweep.quantities import QUANTITIES as QUANTITIES
 from vibrosync.sweep.quantities import ClosedForm as ClosedForm
 from vibrosync.sweep.quantities import ClosedFormPoint as ClosedFormPoint
@@ -89,6 +100,10 @@ __all__ = [
     "SweepSummary",
     "summarize",
     "MAX_FAILURES_SHOWN",
+    "MACHINE_QUANTITIES",
+    "MachineClosedForm",
+    "MachineSimulationPoint",
+    "machine_closed_form",
     "QUANTITIES",
     "ClosedForm",
     "ClosedFormPoint",

@@ -63,7 +63,7 @@ class _Plan:
     fn: SweepQuantity
     is_vec: bool
     backend: Backend | None
-    base: Params
+    base: Any  # a Params, or a vibrosync.machines.Machine (axes: its field paths)
     design: Design
     #: swept names that are Params fields, and the other axes the quantity accepts
     fields: list[str]
@@ -102,7 +102,7 @@ def _split_axes(design: Design, fn: SweepQuantity) -> tuple[list[str], list[str]
 
 
 def sweep(
-    base_params: Params,
+    base_params: Any,
     grid: Grid | MonteCarlo | Mapping[str, Any],
     *,
     quantity: None | str | Iterable[str] | Callable[..., Any] = None,
@@ -116,8 +116,15 @@ def sweep(
 
     Parameters
     ----------
-    base_params : Params
-        Scalar parameter set; each point replaces the swept fields.
+    base_params : Params or Machine
+        Scalar parameter set; each point replaces the swept fields.  Or a described
+        machine (:class:`vibrosync.machines.Machine`): the axes are its field paths
+        (``body.screen.mass``, ``exciter.e2.motor.f_supply``, ...,
+        :mod:`vibrosync.machines.paths`), each point the machine with them replaced, and
+        the quantity a machine's (:mod:`vibrosync.sweep.machine_quantities`: closed-form
+        names, or None for one :func:`~vibrosync.machines.simulate_machine` run per point,
+        ``simulate_options`` its keywords); closed forms run in the client unless
+        ``executor`` says otherwise.
     grid : Grid, MonteCarlo or mapping
         The points (a mapping is taken as ``Grid(mapping)``).
     quantity : None, names or callable
@@ -180,20 +187,29 @@ def sweep(
     code: change the function, change the store.
     """
     t_start = time.perf_counter()
-    if not isinstance(base_params, Params):
-        raise ParameterError(f"base_params must be a Params, got {type(base_params).__name__}")
-    if not base_params.is_scalar:
-        raise ParameterError(
-            f"base_params must be scalar (array fields found, shape {base_params.shape}); "
-            "put the arrays in the grid"
-        )
     design: Design = grid if isinstance(grid, (Grid, MonteCarlo)) else Grid(grid)
+    if isinstance(base_params, Params):
+        if not base_params.is_scalar:
+            raise ParameterError(
+                f"base_params must be scalar (array fields found, shape {base_params.shape}); "
+                "put the arrays in the grid"
+            )
+        fn = resolve(quantity, simulate_options)
+        fields, extra = _split_axes(design, fn)
+    elif _is_machine(base_params):
+        from vibrosync.sweep.machine_quantities import resolve_machine, split_machine_axes
 
-    fn = resolve(quantity, simulate_options)
+        fn = resolve_machine(base_params, quantity, simulate_options)
+        fields, extra = split_machine_axes(base_params, design.names, fn)
+    else:
+        raise ParameterError(f"base_params must be a Params or a vibrosync.machines.Machine, "
+                             f"got {type(base_params).__name__}")
     is_vec = bool(fn.vectorized)
-    fields, extra = _split_axes(design, fn)
     if is_vec:
         _check_memory(design, len(fn.units) or 1)
+    if executor is None:
+        # a quantity of cheap points (a machine's closed forms) runs in the client
+        executor = getattr(fn, "default_executor", None)
     backend = None if is_vec else backend_for(executor)
     plan = _Plan(fn, is_vec, backend, base_params, design, fields, extra)
     try:
@@ -207,6 +223,14 @@ def sweep(
         ds = sink.dataset(spec_text)
     ds.attrs["sweep_wall_s"] = time.perf_counter() - t_start
     return ds
+
+
+def _is_machine(base: Any) -> bool:
+    """A described machine (:class:`vibrosync.machines.Machine`), imported only when the base
+    is not a Params."""
+    from vibrosync.machines.description import Machine
+
+    return isinstance(base, Machine)
 
 
 def _check_memory(design: Design, n_outputs: int) -> None:

@@ -39,7 +39,6 @@ from vibrosync._json import jsonable
 from vibrosync.errors import OutputError, StoreMismatchError, SweepError
 from vibrosync.sweep.designs import Design, MonteCarlo, block_size, blocks
 from vibrosync.sweep.tasks import ChunkResult
-from vibrosync.theory.params import Params
 
 __all__ = ["DONE_ARRAY", "INIT_ATTR", "LOCK_FILE", "SPEC_ATTR", "STORE_FORMAT", "MemorySink",
            "ZarrSink", "open_sweep", "spec_json", "sweep_spec"]
@@ -62,7 +61,7 @@ def spec_json(value: Any) -> str:
     return json.dumps(jsonable(value), sort_keys=True)
 
 
-def sweep_spec(design: Design, base_params: Params, quantity_key: str) -> dict[str, Any]:
+def sweep_spec(design: Design, base_params: Any, quantity_key: str) -> dict[str, Any]:
     """What identifies a sweep in its store (without the block shape, added on creation)."""
     return {
         "format": STORE_FORMAT,

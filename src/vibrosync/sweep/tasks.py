@@ -40,7 +40,7 @@ class ChunkTask:
 
     chunk: int
     fn: Callable[..., Any]
-    base: Params
+    base: Params | Any  # or a described machine (field paths as the swept names)
     fields: dict[str, np.ndarray]
     extra: dict[str, np.ndarray]
     n: int
