@@ -125,21 +125,27 @@ def parse_motor_assignment(text: str) -> tuple[str, float] | None:
 
 
 _AXIS_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)?$")
+#: A field path of a described machine (``exciter.motor-2.motor.f_supply``): dotted parts
+#: of letters, digits, '_' and '-' (the names of machine entries).
+_PATH_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_-]*(\.[A-Za-z_][A-Za-z0-9_-]*)*$")
 
 
-def parse_axis(text: str) -> tuple[str, np.ndarray]:
+def parse_axis(text: str, *, path: bool = False) -> tuple[str, np.ndarray]:
     """Parse a sweep axis as given on the command line.
 
     ``"kpsi1=2e4:8e4:61"`` -> ``("kpsi1", np.linspace(2e4, 8e4, 61))`` (start:stop:num,
     both ends included); ``"rl=0.5,1,2"`` -> a list; ``"beta1=pi/6"`` -> one value.
-    Numbers may be expressions such as ``pi/3`` (see :func:`parse_value`).
+    Numbers may be expressions such as ``pi/3`` (see :func:`parse_value`).  ``path=True``:
+    NAME is a machine's field path (``body.screen.mass``, checked against the machine by
+    :func:`vibrosync.machines.paths.check_paths`).
     """
     if "=" not in text:
         raise ParameterError(f"--axis expects NAME=START:STOP:NUM or NAME=V1,V2,..., got {text!r}")
     name, _, spec = text.partition("=")
     name, spec = name.strip(), spec.strip()
-    if not _AXIS_NAME.match(name):
-        raise ParameterError(f"--axis {text!r}: {name!r} is not a parameter name", field_name=name)
+    if not (_PATH_NAME if path else _AXIS_NAME).match(name):
+        what = "field path" if path else "parameter name"
+        raise ParameterError(f"--axis {text!r}: {name!r} is not a {what}", field_name=name)
     if not spec:
         raise ParameterError(f"--axis {text!r}: no values after '='", field_name=name)
     try:

@@ -29,6 +29,7 @@ from vibrosync.cli.inputs import (
     given_option,
     require_scalar,
 )
+from vibrosync.cli.machine_cmd import MachineOpt
 from vibrosync.cli.options import (
     ConfigOpt,
     ConventionChoice,
@@ -55,7 +56,9 @@ def sweep_cmd(
             "--axis",
             "-a",
             help="Grid axis NAME=START:STOP:NUM (linspace, ends included) or NAME=V1,V2 "
-            "(repeatable; NAME is a parameter or motor1.FIELD / motor2.FIELD).",
+            "(repeatable; NAME is a parameter or motor1.FIELD / motor2.FIELD; with --machine "
+            "a field path of the file: body.NAME.mass, support.NAME.kx, exciter.NAME.mass, "
+            "exciter.NAME.motor.f_supply, ...).",
         ),
     ],
     store: Annotated[Path, typer.Option("--store", help="Zarr store (created or resumed).")],
@@ -65,7 +68,9 @@ def sweep_cmd(
     convention: ConventionOpt = ConventionChoice.consistent,
     quantity: Annotated[
         str | None,
-        typer.Option("--quantity", "-q", help="Closed-form quantities, e.g. theta_stable,H1,zeta."),
+        typer.Option("--quantity", "-q", help="Closed-form quantities, e.g. theta_stable,H1,zeta "
+                     "(with --machine: modes, response, sync or omega, stroke, axis_ratio, "
+                     "angle, peak_acceleration, phase, stable, coupling, capture_torque)."),
     ] = None,
     simulate: Annotated[
         bool, typer.Option("--simulate", help="One full simulation per point (Section 7).")
@@ -83,14 +88,24 @@ def sweep_cmd(
     chunk_size: Annotated[
         int | None, typer.Option("--chunk-size", help="Points per task and per Zarr chunk.")
     ] = None,
+    machine: MachineOpt = None,
     as_json: JsonOpt = False,
 ) -> None:
     """Sweep closed-form quantities or full simulations over a grid into a Zarr store."""
-    params, overrides = build_inputs(preset_name, config, sets)
-    require_scalar(params)
-    if overrides and not simulate:
-        raise CliError("motor data (motorN.FIELD) apply only to a sweep with --simulate")
-    notes = check_physical(params)  # the base set; a simulation refuses its bad points
+    base: Any
+    if machine is not None:
+        # a described machine: its field paths as axes, its own quantities and motors
+        from vibrosync.cli.machine_cmd import sweep_base
+
+        base, notes = sweep_base(machine, config, sets, simulate)
+        overrides: dict[str, Any] = {}
+    else:
+        params, overrides = build_inputs(preset_name, config, sets)
+        require_scalar(params)
+        if overrides and not simulate:
+            raise CliError("motor data (motorN.FIELD) apply only to a sweep with --simulate")
+        notes = check_physical(params)  # the base set; a simulation refuses its bad points
+        base = params
     from vibrosync import sweep as sweep_mod
     from vibrosync.sweep import closed_form
     from vibrosync.sweep.summary import summarize
@@ -98,7 +113,7 @@ def sweep_cmd(
     axes: dict[str, Any] = {}
     given: dict[str, str] = {}
     for text in axis:
-        name, values = sweep_mod.parse_axis(text)
+        name, values = sweep_mod.parse_axis(text, path=machine is not None)
         if name in given:
             raise CliError(
                 f"--axis {name} is given twice ({given[name]!r} and {text!r}); give each axis "
@@ -120,17 +135,27 @@ def sweep_cmd(
     if simulate:
         check_t_end(t_end)
     executor: Any = scheduler if scheduler is not None else workers
-    if simulate:
+    if machine is not None:
+        from vibrosync.sweep.machine_quantities import machine_closed_form
+
+        kwargs: dict[str, Any] = (
+            {"quantity": None, "simulate_options": {"t_end": t_end}} if simulate
+            else {"quantity": machine_closed_form(base, quantity or "")})
+    elif simulate:
         sim_options: dict[str, Any] = {"t_end": t_end, "motors": motor.value}
         if method is not MethodChoice.auto:  # the default keeps the stores' key
             sim_options["method"] = method.value
         if overrides:
             build_motors(params, motor.value, overrides)  # refuse bad motor data up front
             sim_options["motor_overrides"] = overrides
-        kwargs: dict[str, Any] = {"quantity": None, "simulate_options": sim_options}
+        kwargs = {"quantity": None, "simulate_options": sim_options}
     else:
         kwargs = {"quantity": closed_form(quantity or "", convention=convention.value)}
     grid = sweep_mod.Grid(axes)
+    if machine is not None:  # every axis a field of the file, before anything runs
+        from vibrosync.machines.paths import check_paths
+
+        check_paths(base, grid.names)
     _check_store(store)
     on_interrupt(
         f"sweep stopped; completed chunks are kept in {str(store)!r}: run the same command "
@@ -138,7 +163,7 @@ def sweep_cmd(
     )
     with progress_bar(f"sweep of {grid.size} points", grid.size, unit="points") as update:
         ds = sweep_mod.sweep(
-            params,
+            base,
             grid,
             store=store,
             executor=executor,
@@ -146,12 +171,13 @@ def sweep_cmd(
             progress=lambda done, total: update(done),
             **kwargs,
         )
-    if not simulate:
+    if not simulate and machine is None:
         notes += _impossible_points(params, grid)
     summary = summarize(ds, store, notes)
     if as_json:
         print_json({**summary.to_dict(),
-                    **({"method": resolved_method(method)} if simulate else {})})
+                    **({"method": resolved_method(method)}
+                       if simulate and machine is None else {})})
         return
     rows: list[tuple[str, Any, str]] = [
         ("points", summary.points, ""),
