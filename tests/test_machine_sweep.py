@@ -203,3 +203,26 @@ def test_simulation_sweep_equals_simulate_machine(screen):
     # the base point (the file's own motor, sized) is the file's run
     base = simulate_machine(screen, t_end=2.0).summary()
     assert ds["screen.stroke"].values[0] == base["paths"]["screen"]["stroke"]
+
+
+def test_paper_file_simulation_sweep_gives_the_paper_machines_record(paper_machine):
+    """The file of the paper's machine, simulated per point, stores besides its summary the
+    record a simulation sweep of the paper's parameters stores (``simulate --machine``
+    prints the same for this layout): at the file's own point the two sweeps' runs agree
+    to the generated equations' round-off (rel 1e-6 / abs 1e-7, as
+    tests/test_cli_machines.py states for a whole run)."""
+    from vibrosync.sweep import SimulationPoint
+
+    a = sweep(preset("fig8"), {"M1": [60.0]}, simulate_options={"t_end": 3.0},
+              executor="serial")
+    b = sweep(paper_machine, {"body.VB.mass": [60.0]}, simulate_options={"t_end": 3.0},
+              executor="serial")
+    assert (b["status"].values == "ok").all()
+    for name in ("speeds_after_1", "speeds_after_2", "drift_after", "X1_after", "Y2_after",
+                 "Psi2_after", "locked_after"):
+        np.testing.assert_allclose(b[name].values, a[name].values, rtol=1e-6, atol=1e-7,
+                                   err_msg=name)
+        assert b[name].attrs == a[name].attrs
+    assert set(SimulationPoint().units) <= set(b.data_vars)
+    assert "EB2.phase" not in b  # the exciters are at 1:3, no group of equal harmonic
+    assert "EB1.mean_speed" in b and "IB.stroke" in b

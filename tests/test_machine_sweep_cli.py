@@ -60,3 +60,24 @@ def test_sweep_machine_invalid_point_is_reported(cli, tmp_path):
     summary = json.loads(res.stdout)
     assert summary["status"] == {"error": 1, "ok": 1}
     assert "mass = -1.0: must be > 0 (unit: kg)" in summary["failures"][0]["message"]
+
+
+def test_sweep_machine_named_point(cli, tmp_path):
+    store = tmp_path / "p.zarr"
+    res = cli("sweep", "--machine", SCREEN, "--axis", "body.screen.inertia=250,300",
+              "--quantity", "stroke", "--point", "corner=screen:1.2,-0.5", "--store", store,
+              "--json")
+    assert res.exit_code == 0, res.output + res.stderr
+    ds = open_sweep(store)
+    for i, J in enumerate([250.0, 300.0]):
+        from vibrosync.machines import operating_phases, response
+
+        m = load_machine(SCREEN).replace(**{"body.screen.inertia": J})
+        expect = response(m, operating_phases(m)[0]).point("screen", (1.2, -0.5)).stroke
+        assert ds["corner.stroke"].values[i] == expect
+    bad = cli("sweep", "--machine", SCREEN, "--axis", "body.screen.inertia=250",
+              "--quantity", "stroke", "--point", "corner=deck:1,0", "--store", store)
+    assert bad.exit_code == 2 and "no such body" in bad.stderr
+    bad = cli("sweep", "--machine", SCREEN, "--axis", "body.screen.inertia=250",
+              "--quantity", "stroke", "--point", "corner=screen:1", "--store", store)
+    assert bad.exit_code == 2 and "LABEL=BODY:X,Y" in bad.stderr

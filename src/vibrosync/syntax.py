@@ -8,7 +8,8 @@
   which checks the name against the fields with this module's :func:`parse_value`);
 - ``--axis NAME=START:STOP:NUM`` / ``NAME=V1,V2,...``: :func:`parse_axis`;
 - ``--sample NAME=KIND:A:B``: :func:`parse_distribution`;
-- ``--kick TIME:DPHI``: :func:`parse_kick`.
+- ``--kick TIME:DPHI``: :func:`parse_kick`;
+- ``--point LABEL=BODY:X,Y`` (a named point of a described machine): :func:`parse_point`.
 
 Every error is a :class:`~vibrosync.errors.ParameterError` (a ``ValueError``) of one line
 that quotes the text it could not read.
@@ -34,6 +35,7 @@ __all__ = [
     "parse_distribution",
     "parse_kick",
     "parse_motor_assignment",
+    "parse_point",
     "parse_value",
 ]
 
@@ -203,3 +205,20 @@ def parse_kick(text: str) -> tuple[float, float]:
         return parse_value(t_text), parse_value(d_text)
     except ValueError as exc:
         raise CliError(f"--kick {text!r}: {exc}") from None
+
+
+def parse_point(text: str) -> tuple[str, tuple[str, tuple[float, float]]]:
+    """``--point LABEL=BODY:X,Y`` (e.g. ``feed=screen:1.2,0``): a named point of a body
+    (body frame, m) -> ``(label, (body, (x, y)))``; the body is checked by the machine."""
+    label, eq, spec = text.partition("=")
+    body, colon, xy = spec.partition(":")
+    label, body = label.strip(), body.strip()
+    parts = xy.split(",")
+    if not (eq and colon and label and body and len(parts) == 2):
+        raise CliError(f"--point expects LABEL=BODY:X,Y (e.g. feed=screen:1.2,0), got {text!r}")
+    if not _PATH_NAME.match(label) or "." in label:
+        raise CliError(f"--point {text!r}: {label!r} is not a name (letters, digits, _ -)")
+    try:
+        return label, (body, (parse_value(parts[0]), parse_value(parts[1])))
+    except ValueError as exc:
+        raise CliError(f"--point {text!r}: {exc}") from None

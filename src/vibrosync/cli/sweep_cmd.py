@@ -89,6 +89,11 @@ def sweep_cmd(
         int | None, typer.Option("--chunk-size", help="Points per task and per Zarr chunk.")
     ] = None,
     machine: MachineOpt = None,
+    point: Annotated[
+        list[str] | None,
+        typer.Option("--point", help="With --machine and a response quantity: also the path "
+                     "of this point, LABEL=BODY:X,Y (body frame, m; repeatable)."),
+    ] = None,
     as_json: JsonOpt = False,
 ) -> None:
     """Sweep closed-form quantities or full simulations over a grid into a Zarr store."""
@@ -135,12 +140,17 @@ def sweep_cmd(
     if simulate:
         check_t_end(t_end)
     executor: Any = scheduler if scheduler is not None else workers
+    if point and (machine is None or simulate):
+        raise CliError("--point names a point of a --machine file for its closed-form "
+                       "response (--quantity stroke, response, ...)")
     if machine is not None:
         from vibrosync.sweep.machine_quantities import machine_closed_form
+        from vibrosync.syntax import parse_point
 
+        points = dict(parse_point(p) for p in point or [])
         kwargs: dict[str, Any] = (
             {"quantity": None, "simulate_options": {"t_end": t_end}} if simulate
-            else {"quantity": machine_closed_form(base, quantity or "")})
+            else {"quantity": machine_closed_form(base, quantity or "", points)})
     elif simulate:
         sim_options: dict[str, Any] = {"t_end": t_end, "motors": motor.value}
         if method is not MethodChoice.auto:  # the default keeps the stores' key

@@ -39,7 +39,11 @@ per point, storing the numbers of :meth:`~vibrosync.machines.MachineSimulation.s
 ``EXCITER.phase`` (the period-mean phase difference to the first, rad), ``EXCITER.drift``
 (rad/s) and ``EXCITER.locked`` (1/0), each body's ``BODY.stroke``, ``BODY.axis_ratio``,
 ``BODY.angle``, ``BODY.peak_acceleration_g`` over the summary's window, and the run's
-status and message.
+status and message.  A point whose machine is laid out as the paper's
+(:func:`vibrosync.machines.paper_params`, e.g. ``examples/machines/paper-fig8.toml``) also
+stores what ``simulate --machine`` prints for it, the record of the paper machine's
+simulation sweep (:class:`vibrosync.sweep.SimulationPoint`: ``theta_after``,
+``locked_after``, ``speeds_after_1``, ``X1_after``, ...).
 
 The outputs' names come from the base machine (its bodies, exciters and harmonic groups,
 which a path never changes), so that their units are known before the first point.
@@ -227,6 +231,9 @@ def machine_closed_form(machine: Any, names: str | Iterable[str],
         names = names.split(",")
     checked = _check_names(names)
     pts = _check_points(machine, points or {})
+    if pts and not set(checked) & set(_PATH):
+        raise ParameterError(f"points {', '.join(pts)}: give a path quantity too "
+                             f"({', '.join(_PATH)} or response)", field_name="points")
     return MachineClosedForm(checked, pts, _closed_form_units(machine, checked, pts))
 
 
@@ -282,13 +289,33 @@ class MachineSimulationPoint:
         for body, path in summary.get("paths", {}).items():
             for q in _PATH:
                 out[f"{body}.{_PATH_ATTR[q]}"] = path[_PATH_ATTR[q]]
+        layout = _paper_layout(run.machine)
+        if layout is not None:  # the record simulate --machine prints for this layout
+            from vibrosync.sweep.simulation_point import SimulationPoint
+
+            out.update(SimulationPoint().outputs(run.to_simulation_result(*layout)))
         out["status"] = str(run.status)
         out["message"] = str(run.message or "")
         return out
 
 
+def _paper_layout(machine: Any) -> tuple[Any, Any] | None:
+    """(params, mount) of a machine laid out as the paper's, else None."""
+    from vibrosync.machines import paper_params
+
+    try:
+        return paper_params(machine)
+    except ParameterError:
+        return None
+
+
 def _simulation_units(machine: Any) -> dict[str, str]:
-    units = {f"{e.name}.mean_speed": "rad/s" for e in machine.exciters}
+    units = {}
+    if _paper_layout(machine) is not None:
+        from vibrosync.sweep.simulation_point import SimulationPoint
+
+        units.update(SimulationPoint().units)
+    units.update({f"{e.name}.mean_speed": "rad/s" for e in machine.exciters})
     for _, group in _groups(machine):
         for e in group[1:]:
             units.update({f"{e}.phase": "rad", f"{e}.drift": "rad/s", f"{e}.locked": "1"})
