@@ -185,10 +185,12 @@ def test_simulation_sweep_equals_simulate_machine(screen):
     from vibrosync.machines.motors import sized_motors
 
     f0 = sized_motors(screen)[1].f_supply
-    values = [f0, f0 * 1.002]
+    values = [f0, f0 * 1.002, -1.0]
     ds = sweep(screen, {"exciter.motor-2.motor.f_supply": values},
                simulate_options={"t_end": 2.0}, executor="serial")
-    assert (ds["status"].values == "ok").all()
+    assert ds["status"].values.tolist() == ["ok", "ok", "error"]
+    assert "f_supply = -1.0" in ds["message"].values[2]
+    assert np.isnan(ds["screen.stroke"].values[2])
     run = simulate_machine(screen.replace(**{"exciter.motor-2.motor.f_supply": values[1]}),
                            t_end=2.0)
     summary = run.summary()
