@@ -79,12 +79,22 @@ def _catalogue(machine: Machine) -> dict[str, str]:
         tails = _numeric_fields(cls)
         for item in getattr(machine, attr):
             out.update({f"{kind}.{item.name}.{t}": u for t, u in tails})
-    for i, e in enumerate(machine.exciters):
-        motor = _motor_of(machine, i)
+    for e in machine.exciters:
+        # a named motor's fields are those of the model it is sized as (no sizing here)
+        motor = _named_motor_class(e.motor) if isinstance(e.motor, str) else e.motor
         units = {f.name: str(f.metadata.get("unit", "")) for f in dataclasses.fields(motor)}
         out.update({f"exciter.{e.name}.motor.{a}": units.get(a, "")
                     for a in motor_fields(motor)})
     return out
+
+
+def _named_motor_class(name: str) -> type:
+    """The model class a motor name is sized as (:func:`vibrosync.machines.motors.
+    sized_motors`; :data:`vibrosync.machines.description.MOTOR_NAMES`)."""
+    from vibrosync.machine import motors as mm
+
+    return {"kloss": mm.KlossMotor, "dq": mm.DQMotor, "ideal": mm.IdealDrive,
+            "free": mm.FreeRotor}[name]
 
 
 def field_paths(machine: Machine) -> tuple[str, ...]:
