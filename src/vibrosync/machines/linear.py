@@ -250,7 +250,11 @@ class PointMotion(PathMetrics):
 
 def path_metrics(amplitudes: tuple[np.ndarray, ...], harmonics: tuple[int, ...],
                  speed: float) -> tuple[float, float, float, float]:
-    """(stroke, axis_ratio, angle, peak acceleration) of u = sum Re[U_n e^{i n tau}]."""
+    """(stroke, axis_ratio, angle, peak acceleration) of u = sum Re[U_n e^{i n tau}]; a
+    point nothing drives (no harmonics: a machine without exciters) stands still: stroke,
+    axis ratio and acceleration 0, angle NaN (it has no direction)."""
+    if not amplitudes:
+        return 0.0, 0.0, math.nan, 0.0
     cov = sum(0.5 * np.real(np.outer(U, U.conj())) for U in amplitudes)
     lam, vec = np.linalg.eigh(np.asarray(cov) + np.zeros((2, 2)))
     major = vec[:, 1]
