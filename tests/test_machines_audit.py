@@ -40,3 +40,44 @@ def test_response_command_of_a_machine_without_exciters(cli, tmp_path):
     data = json.loads(res.stdout)
     assert data["points"]["box"]["stroke"] == 0.0
     assert data["points"]["box"]["angle"] is None  # no direction: NaN -> null
+
+
+def _unbalanced_box(g):
+    """A 200 kg box on two identical isotropic springs level with its centre of mass at
+    +-1 m, one exciter (m r = 0.1 kg*m) at the centre of mass: the rocking is not coupled
+    in, so the box translates on a circle."""
+    from vibrosync.machines import Exciter
+
+    sup = tuple(Support(n, "box", at=(x, 0.0), kx=2.0e4, ky=2.0e4, cx=150.0, cy=150.0)
+                for n, x in (("left", -1.0), ("right", 1.0)))
+    ex = (Exciter("e", "box", at=(0.0, 0.0), mass=2.0, radius=0.05),)
+    return Machine((Body("box", 200.0, 20.0),), sup, ex, speed=60.0, g=g, name="unbalanced")
+
+
+def test_machine_sweep_support_forces_are_the_one_degree_of_freedom_transmitted_force():
+    # A rotating unbalance m r on a mass M (with the eccentric) on springs 2k, dampers 2c
+    # translates on a circle of radius U = m r W^2 / |2k - M W^2 + 2i W c| (Den Hartog,
+    # Mechanical Vibrations, 1956, sec. 2.6), and each isotropic spring passes the constant
+    # |force| |k + i W c| U into the ground.  Gravity off: the eccentric's rotating weight
+    # (a correction of relative size g / (W^2 r)) would rock the box.  Statics (gravity on):
+    # the springs carry the weight, half each.  Tolerances: round-off.
+    from vibrosync.sweep import sweep
+
+    masses = [1.0, 2.0, 4.0]
+    ds = sweep(_unbalanced_box(0.0), {"exciter.e.mass": masses}, quantity="support_forces")
+    W, k, c = 60.0, 2.0e4, 150.0
+    for i, m in enumerate(masses):
+        M = 200.0 + m
+        U = m * 0.05 * W**2 / abs(2 * k - M * W**2 + 2j * W * c)
+        for s in ("left", "right"):
+            assert ds[f"{s}.dynamic_peak"].values[i] == pytest.approx(abs(k + 1j * W * c) * U,
+                                                                       rel=1e-9)
+            assert ds[f"{s}.static_fy"].values[i] == 0.0
+    assert ds["left.dynamic_peak"].attrs["units"] == "N"
+    assert ds["left.static_moment"].attrs["units"] == "N*m"
+    ds = sweep(_unbalanced_box(9.81), {"exciter.e.mass": masses}, quantity="response")
+    for i, m in enumerate(masses):
+        for s in ("left", "right"):
+            assert ds[f"{s}.static_fy"].values[i] == pytest.approx(-(200.0 + m) * 9.81 / 2,
+                                                                   rel=1e-12)
+            assert ds[f"{s}.static_fx"].values[i] == pytest.approx(0.0, abs=1e-9)

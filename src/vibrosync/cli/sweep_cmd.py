@@ -70,7 +70,8 @@ def sweep_cmd(
         str | None,
         typer.Option("--quantity", "-q", help="Closed-form quantities, e.g. theta_stable,H1,zeta "
                      "(with --machine: modes, response, sync or omega, stroke, axis_ratio, "
-                     "angle, peak_acceleration, phase, stable, coupling, capture_torque)."),
+                     "angle, peak_acceleration, support_forces, phase, stable, coupling, "
+                     "capture_torque)."),
     ] = None,
     simulate: Annotated[
         bool, typer.Option("--simulate", help="One full simulation per point (Section 7).")

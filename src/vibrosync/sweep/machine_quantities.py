@@ -18,6 +18,14 @@ the result objects ``modes|response|sync --machine`` print:
 ``axis_ratio``         ``BODY.axis_ratio`` (1): minor/major axis of that path
 ``angle``              ``BODY.angle`` (rad): direction of its major axis, in [0, pi)
 ``peak_acceleration``  ``BODY.peak_acceleration_g`` (g): its largest acceleration / g
+``support_forces``     per support, what it passes into its body B (the ground for a
+                       ground support) in that steady state
+                       (:meth:`vibrosync.machines.linear.Response.support_forces`, as
+                       ``response --machine`` prints them): ``SUPPORT.static_fx``,
+                       ``SUPPORT.static_fy`` (N) and ``SUPPORT.static_moment`` (N*m), the
+                       preload under gravity; ``SUPPORT.dynamic_peak`` (N), the largest
+                       |force| of the dynamic part over a period, and
+                       ``SUPPORT.dynamic_moment_peak`` (N*m)
 ``phase``              ``EXCITER.phase`` (rad): alpha_i - alpha_first of each exciter of
                        a group of equal harmonic in its first stable synchronous state
                        (Blekhman's first-order method, :func:`vibrosync.machines.
@@ -28,9 +36,9 @@ the result objects ``modes|response|sync --machine`` print:
 =====================  ===================================================================
 
 and the groups ``modes`` (omega), ``response`` (stroke, axis_ratio, angle,
-peak_acceleration) and ``sync`` (phase, stable, coupling, capture_torque).  They are cheap
-(a few small matrices per point), so with no executor given they run in the client
-(``default_executor = "serial"``).
+peak_acceleration, support_forces) and ``sync`` (phase, stable, coupling,
+capture_torque).  They are cheap (a few small matrices per point), so with no
+executor given they run in the client (``default_executor = "serial"``).
 
 :class:`MachineSimulationPoint` -- one run of :func:`vibrosync.machines.simulate_machine`
 per point, storing the numbers of :meth:`~vibrosync.machines.MachineSimulation.summary`
@@ -68,6 +76,7 @@ MACHINE_QUANTITIES: dict[str, str] = {
     "axis_ratio": "1",
     "angle": "rad",
     "peak_acceleration": "g",
+    "support_forces": "N or N*m",
     "phase": "rad",
     "stable": "1",
     "coupling": "N*m",
@@ -76,13 +85,18 @@ MACHINE_QUANTITIES: dict[str, str] = {
 #: Groups of names.
 GROUPS: dict[str, tuple[str, ...]] = {
     "modes": ("omega",),
-    "response": ("stroke", "axis_ratio", "angle", "peak_acceleration"),
+    "response": ("stroke", "axis_ratio", "angle", "peak_acceleration", "support_forces"),
     "sync": ("phase", "stable", "coupling", "capture_torque"),
 }
 _PATH = ("stroke", "axis_ratio", "angle", "peak_acceleration")
 #: Attribute of :class:`~vibrosync.machines.linear.PathMetrics` of each path quantity.
 _PATH_ATTR = {"stroke": "stroke", "axis_ratio": "axis_ratio", "angle": "angle",
               "peak_acceleration": "peak_acceleration_g"}
+#: Outputs of ``support_forces`` per support -> unit.
+_SUPPORT_OUTPUTS = {"static_fx": "N", "static_fy": "N", "static_moment": "N*m",
+                    "dynamic_peak": "N", "dynamic_moment_peak": "N*m"}
+#: Quantities that need the steady-state response.
+_RESPONSE = (*_PATH, "support_forces")
 
 
 def _check_names(names: Iterable[str]) -> tuple[str, ...]:
@@ -176,11 +190,19 @@ class MachineClosedForm:
             for k, w in enumerate(modes(machine).frequencies):
                 out[f"omega_{k + 1}"] = float(w)
         analyses = None
-        if names & {"phase", "stable", "coupling", "capture_torque", *_PATH}:
+        if names & {"phase", "stable", "coupling", "capture_torque", *_RESPONSE}:
             analyses = synchronization(machine)
-        if names & set(_PATH):
+        if names & set(_RESPONSE):
             phases, _ = operating_phases(machine, analyses)
             r = response(machine, phases)
+        if "support_forces" in names:
+            for f in r.support_forces():
+                fx, fy, mz = f.static
+                values = {"static_fx": fx, "static_fy": fy, "static_moment": mz,
+                          "dynamic_peak": f.dynamic_peak,
+                          "dynamic_moment_peak": f.dynamic_moment_peak}
+                out.update({f"{f.support}.{k}": float(v) for k, v in values.items()})
+        if names & set(_PATH):
             where = [(b.name, b.name, None) for b in machine.bodies]
             where += [(label, body, at) for label, (body, at) in self.points.items()]
             for label, body, at in where:
@@ -213,6 +235,9 @@ def _closed_form_units(machine: Any, names: tuple[str, ...],
     for q in _PATH:
         if q in names:
             units.update({f"{lb}.{_PATH_ATTR[q]}": MACHINE_QUANTITIES[q] for lb in labels})
+    if "support_forces" in names:
+        units.update({f"{s.name}.{k}": u for s in machine.supports
+                      for k, u in _SUPPORT_OUTPUTS.items()})
     for n, group in _groups(machine):
         for q in ("stable", "coupling", "capture_torque"):
             if q in names:
