@@ -62,7 +62,10 @@ class Grid:
     """Orthogonal named axes: ``Grid({"kpsi1": np.linspace(2e4, 8e4, 61), "rl": [1, 2]})``.
 
     Axis names are :class:`Params` fields or axes the quantity accepts (for simulations
-    ``motor1.<field>``/``motor2.<field>``).  The grid's dimensions are the axes in the order
+    ``motor1.<field>``/``motor2.<field>``); in a sweep of a described machine
+    (:class:`vibrosync.machines.Machine`) they are its field paths, e.g.
+    ``Grid({"body.screen.mass": [500, 600], "exciter.motor-2.motor.f_supply": [32, 33]})``
+    (:mod:`vibrosync.machines.paths`).  The grid's dimensions are the axes in the order
     given; points are numbered in C order.
     """
 
