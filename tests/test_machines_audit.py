@@ -81,3 +81,28 @@ def test_machine_sweep_support_forces_are_the_one_degree_of_freedom_transmitted_
             assert ds[f"{s}.static_fy"].values[i] == pytest.approx(-(200.0 + m) * 9.81 / 2,
                                                                    rel=1e-12)
             assert ds[f"{s}.static_fx"].values[i] == pytest.approx(0.0, abs=1e-9)
+
+
+@pytest.mark.slow
+def test_machine_simulation_sweep_on_the_local_process_pool():
+    # Two worker processes, one point per task: each point is the run simulate_machine
+    # gives for that point's machine in this process, to the last bit (the same
+    # generated code, loaded from the disk cache by the workers).
+    import numpy as np
+
+    from vibrosync.machines import load_machine, simulate_machine
+    from vibrosync.sweep import sweep
+
+    m = load_machine(EXAMPLES / "linear-screen.toml")
+    values = [32.0, 32.5, 33.0, 33.5]
+    ds = sweep(m, {"exciter.motor-2.motor.f_supply": values}, quantity=None,
+               simulate_options={"t_end": 1.0}, executor=2, chunk_size=1)
+    assert list(ds["status"].values) == ["ok"] * 4
+    for i, v in enumerate(values):
+        run = simulate_machine(m.replace(**{"exciter.motor-2.motor.f_supply": v}), t_end=1.0)
+        s = run.summary()
+        assert ds["motor-2.mean_speed"].values[i] == s["mean_speeds"]["motor-2"]
+        assert ds["screen.stroke"].values[i] == s["paths"]["screen"]["stroke"]
+        (lock,) = s["phase_differences"]
+        assert ds["motor-2.phase"].values[i] == lock["mean"]
+    assert np.all(np.diff(ds["motor-2.mean_speed"].values) > 0)  # a faster supply, faster
