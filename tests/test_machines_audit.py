@@ -106,3 +106,34 @@ def test_machine_simulation_sweep_on_the_local_process_pool():
         (lock,) = s["phase_differences"]
         assert ds["motor-2.phase"].values[i] == lock["mean"]
     assert np.all(np.diff(ds["motor-2.mean_speed"].values) > 0)  # a faster supply, faster
+
+
+def _table(text):
+    """{quantity: (value, unit)} of a printed (quantity, value, unit) table."""
+    out = {}
+    for line in text.splitlines():
+        cells = [c.strip() for c in line.strip("│ ").split("│")]
+        if len(cells) == 3 and cells[0]:
+            out[cells[0]] = (cells[1], cells[2])
+    return out
+
+
+def test_simulate_machine_table_gives_every_number_its_unit(cli):
+    from typer.testing import CliRunner
+
+    from vibrosync.cli import app
+
+    args = ["simulate", "--machine", str(EXAMPLES / "linear-screen.toml"), "--t-end", "2"]
+    res = CliRunner().invoke(app, args, env={"COLUMNS": "200"})  # no wrapped cells
+    assert res.exit_code == 0, res.output + res.stderr
+    rows = _table(res.stdout)
+    assert rows["screen: stroke"][1] == "m"
+    assert rows["screen: angle"][1] == "rad"
+    assert rows["screen: peak acceleration"][1] == "g"
+    assert rows["motor-1: mean speed"][1] == "rad/s"
+    assert rows["motor-2 - motor-1: phase difference"][1] == "rad"
+    assert rows["motor-2 - motor-1: drift"][1] == "rad/s"
+    assert rows["window"] == ("1, 2", "s")
+    data = json.loads(cli(*args, "--json").stdout)
+    assert float(rows["screen: stroke"][0]) == pytest.approx(
+        data["paths"]["screen"]["stroke"], rel=1e-5)  # the table's 6 digits

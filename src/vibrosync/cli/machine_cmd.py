@@ -227,6 +227,7 @@ def simulate(path: Path, config: Any, sets: Any, t_end: float, kick: list[str] |
             result.to_netcdf(out)
         notes = _motor_warnings(params, run.motors)
         digest = result.digest()
+        digest_units = digest.units()
         for i in range(2):
             if any(w is not None and w.hunting[i] for w in (digest.before, digest.after)):
                 notes.append(f"EB{i + 1} speed swings by more than {HUNTING_SWING:.0%} of its "
@@ -246,19 +247,8 @@ def simulate(path: Path, config: Any, sets: Any, t_end: float, kick: list[str] |
     if as_json:
         print_json(summary)
     else:
-        rows = []
-        for k, v in summary.items():
-            if k in ("motors", "warnings"):
-                continue
-            if isinstance(v, dict):
-                rows += [(f"{k}: {kk}", fmt(vv) if not isinstance(vv, dict) else
-                          ", ".join(f"{a}={fmt(b)}" for a, b in vv.items()), "")
-                         for kk, vv in v.items()]
-            elif isinstance(v, list) and v and isinstance(v[0], dict):
-                rows += [(f"{k} {i + 1}", ", ".join(f"{a}={fmt(b)}" for a, b in d.items()), "")
-                         for i, d in enumerate(v)]
-            else:
-                rows.append((k, v, ""))
+        rows = (_paper_rows(summary, digest_units) if params is not None
+                else _machine_rows(summary))
         for i, row in enumerate(summary["motors"]):
             rows.append((f"motor{i + 1}", ", ".join(f"{k}={fmt(v)}" for k, v in row.items()),
                          ""))
@@ -267,6 +257,50 @@ def simulate(path: Path, config: Any, sets: Any, t_end: float, kick: list[str] |
     if run.status != "ok":
         typer.echo(f"warning: simulation {run.status}: {run.message}", err=True)
         raise typer.Exit(code=1)
+
+
+#: Units of the digest rows of a run of a machine not laid out as the paper's.
+_STATS_UNITS = {"wall_s": "s"}
+_OPTIONS_UNITS = {"rtol": "1", "atol": "1", "sample_dt": "s", "t_end": "s", "max_step": "s",
+                  "motor_inertia": "kg*m^2"}
+
+
+def _paper_rows(summary: dict[str, Any], units: dict[str, str]) -> list[tuple[str, Any, str]]:
+    """The rows ``simulate --preset`` prints, with the digest's units."""
+    units = {**units, "t_fail": "s"}
+    return [(k, v, units.get(k, "")) for k, v in summary.items()
+            if k not in ("motors", "warnings")]
+
+
+def _machine_rows(summary: dict[str, Any]) -> list[tuple[str, Any, str]]:
+    """A machine run's digest (:meth:`vibrosync.machines.MachineSimulation.summary`) as
+    (quantity, value, unit) rows: one number a row, each with its unit."""
+    from vibrosync.machines.linear import PathMetrics
+    from vibrosync.machines.results import PhaseLock
+
+    rows: list[tuple[str, Any, str]] = [(k, summary[k], "") for k in ("machine", "status")]
+    if summary.get("message"):
+        rows.append(("message", summary["message"], ""))
+    rows.append(("t_fail", summary.get("t_fail"), "s"))
+    rows += [(f"stats: {k}", v, _STATS_UNITS.get(k, ""))
+             for k, v in summary.get("stats", {}).items()]
+    rows += [(f"options: {k}", v, _OPTIONS_UNITS.get(k, ""))
+             for k, v in summary.get("options", {}).items()]
+    if "window" in summary:
+        rows.append(("window", summary["window"], "s"))
+    rows += [(f"{k}: mean speed", v, "rad/s") for k, v in summary.get("mean_speeds", {}).items()]
+    lock_units = PhaseLock.units()
+    for lock in summary.get("phase_differences", []):
+        label = f"{lock['exciter']} - {lock['reference']}"
+        rows += [(f"{label}: phase difference", lock["mean"], lock_units["mean"]),
+                 (f"{label}: drift", lock["drift"], lock_units["drift"]),
+                 (f"{label}: locked", lock["locked"], "")]
+    path_units = PathMetrics.units()
+    for body, d in summary.get("paths", {}).items():
+        rows += [(f"{body}: {k.removesuffix('_g').replace('_', ' ')}", v,
+                  path_units.get(k, ""))
+                 for k, v in d.items() if k != "body"]
+    return rows
 
 
 def lock_range(path: Path, config: Any, sets: Any, param: str, t_end: float, window: float,
