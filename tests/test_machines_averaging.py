@@ -31,6 +31,7 @@ from vibrosync.theory.params import preset
 
 TWO_PI = 2.0 * math.pi
 TWO_TO_ONE = Path(__file__).resolve().parent.parent / "examples" / "machines" / "two-to-one.toml"
+THREE_TO_ONE = TWO_TO_ONE.parent / "three-to-one.toml"
 
 
 def _wrap(a: float) -> float:
@@ -77,13 +78,22 @@ def two_to_one():
     return machine, res
 
 
+@pytest.fixture(scope="module")
+def three_to_one():
+    machine = load_machine(THREE_TO_ONE)
+    res = machine_averaging(machine, thetas=np.linspace(0.0, TWO_PI, 24, endpoint=False))
+    return machine, res
+
+
 def _locked_phase(machine, f_fast: float, t_end: float = 30.0):
-    """(period mean of theta = 2 phi_slow - phi_fast over the last 5 s, its drift from a
-    line through the means of 1 s windows, net change of theta over the last 10 s)."""
+    """(period mean of theta = n phi_slow - phi_fast over the last 5 s, n the fast
+    exciter's harmonic, its drift from a line through the means of 1 s windows, net change
+    of theta over the last 10 s)."""
     slow, fast = sized_motors(machine)
     sim = simulate_machine(machine, motors=(slow, detune(fast, f_fast)), t_end=t_end,
                            sample_dt=1e-3).check()
-    th = 2.0 * sim.coordinate("slow.phi") - sim.coordinate("fast.phi")
+    n = machine.exciters[1].harmonic
+    th = n * sim.coordinate("slow.phi") - sim.coordinate("fast.phi")
     w = float(np.mean(sim.coordinate("slow.dphi")[sim.t >= t_end - 5.0]))
     period = TWO_PI / w
     k = int(5.0 / period)  # whole base periods: the mean carries no ripple
@@ -150,6 +160,61 @@ def test_two_to_one_locks_inside_the_range_and_slips_outside(two_to_one, edge, s
     else:
         assert abs(drift) < LOCK_DRIFT_TOL and abs(change) < 0.5
         assert abs(_wrap(mean - res.locked_theta(f))) < 1e-3
+
+
+def test_three_to_one_off_the_paper_locks_only_inside_the_averaged_range(three_to_one):
+    # The paper's 1:3 ratio on one box (examples/machines/three-to-one.toml).  The
+    # averaging's range (measured 94.3599 - 95.9041 Hz, fit misfit 4e-7 Hz) does not hold
+    # the sized fast motor (97.01 Hz): as given the pair slips.  Detuned to the centre of
+    # the range and 10 % of the half-width inside each edge, the simulation locks at the
+    # predicted theta (measured within 1.7e-5, 2.7e-5, 1.9e-6 rad; tolerance 1e-3 rad as
+    # for two-to-one); 10 % outside each edge, theta slips (measured +-12 rad over the
+    # last 10 s).
+    machine, res = three_to_one
+    assert res.harmonics == (1, 3) and res.converged.all()
+    assert res.fit_rms < 1e-3 * res.half_width
+    lo, hi = res.locked_range
+    assert not lo < res.f_nominal < hi and res.locked == ()
+    hw = res.half_width
+    for f in (res.center, lo + 0.1 * hw, hi - 0.1 * hw):
+        mean, drift, change = _locked_phase(machine, f)
+        assert abs(drift) < LOCK_DRIFT_TOL and abs(change) < 0.5
+        assert abs(_wrap(mean - res.locked_theta(f))) < 1e-3
+    for f in (lo - 0.1 * hw, hi + 0.1 * hw):
+        assert math.isnan(res.locked_theta(f))
+        assert abs(_locked_phase(machine, f)[2]) > math.pi
+
+
+def test_three_to_one_as_given_reports_the_slipping_phase(cli):
+    # simulate --machine on the file as it is: the 1:3 pair is reported with its theta
+    # = 3 phi(slow) - phi(fast) (the averaging's), not locked, and the command warns.
+    import json
+
+    r = cli("simulate", "--machine", THREE_TO_ONE, "--t-end", "10", "--json")
+    assert r.exit_code == 0, r.output + r.stderr
+    d = json.loads(r.stdout)
+    (lock,) = d["phase_differences"]
+    assert lock["definition"] == "3 phi(slow) - phi(fast)" and lock["weights"] == [-1, 3]
+    assert not lock["locked"] and abs(lock["drift"]) > 1.0  # measured -5.7 rad/s
+    assert any("fast is not locked to slow" in w for w in d["warnings"])
+
+
+@pytest.mark.parametrize("example", ["two_to_one", "three_to_one"])
+def test_simulated_locking_range_at_two_harmonics_matches_the_averaging(example, request):
+    # lock-range by simulation (analysis.machine_locking: probes of 30 s judged on theta =
+    # n phi_slow - phi_fast over the last 10 s) against the averaging's range, an
+    # independent computation (periodic orbits, no transient).  Measured edge gaps:
+    # two-to-one 2.8e-3 / 1.0e-2 Hz, three-to-one 2.5e-3 / 2.4e-3 Hz, against half-widths
+    # of 0.567 / 0.772 Hz; the search's own resolution is 4e-4 / 6e-4 Hz, the rest a
+    # probe's finite length near an edge (there the phase relaxes slowly and the last 10 s
+    # still drift by up to DRIFT_TOL).  Tolerance 3 % of the half-width.
+    from vibrosync.analysis.machine_locking import machine_lock_range
+
+    machine, res = request.getfixturevalue(example)
+    rng = machine_lock_range(machine, "f2")
+    assert rng.locked_min == pytest.approx(res.locked_range[0], abs=0.03 * res.half_width)
+    assert rng.locked_max == pytest.approx(res.locked_range[1], abs=0.03 * res.half_width)
+    assert rng.unlocked_below < rng.locked_min and rng.locked_max < rng.unlocked_above
 
 
 def test_one_to_one_linear_screen_locks_where_the_averaging_says():

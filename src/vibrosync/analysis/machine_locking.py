@@ -17,7 +17,12 @@ The lock is judged on the last ``window`` seconds of each probe:
   range (the runs differ in round-off only);
 * any other machine: on theta = phi_partner - phi_detuned, the phase of another exciter
   of the detuned one's harmonic (the first of its group, or the second when the detuned
-  one is the first) less the detuned exciter's, from the period means of
+  one is the first) less the detuned exciter's; for an exciter alone at its harmonic, on
+  theta = (n/g) phi_partner - (n_partner/g) phi_detuned (g = gcd(n, n_partner)) against
+  the first exciter of the lowest harmonic (of the next harmonic when the detuned one is
+  that exciter): for one exciter at 1x and one at 2x, theta = 2 phi_slow - phi_fast with
+  the fast one detuned, the theta of :func:`vibrosync.machines.machine_averaging`.  Both
+  from the period means of
   :meth:`vibrosync.machines.MachineSimulation.phase_locks`; locked while its drift stays
   below :data:`vibrosync.simulation.DRIFT_TOL` (bounded phase: near an edge the
   relaxation takes longer than a probe run), theta its mean in [0, 2 pi).  The sign is
@@ -73,6 +78,22 @@ def machine_parameter_unit(machine: Any, parameter: str) -> str:
     return next((str(f.metadata.get("unit", "")) for f in fields(motor) if f.name == attr), "")
 
 
+def _partner(machine: Any, i: int) -> int | None:
+    """The exciter whose phase lock with exciter i the search judges (module docstring):
+    another of its harmonic, else the first exciter of the lowest harmonic (or, for that
+    one, the first of the next harmonic); None for a machine of one exciter."""
+    ex = machine.exciters
+    same = [k for k, e in enumerate(ex) if e.harmonic == ex[i].harmonic and k != i]
+    if same:
+        return same[0]
+    firsts = [next(k for k, e in enumerate(ex) if e.harmonic == n)
+              for n in sorted({e.harmonic for e in ex})]
+    others = [k for k in firsts if k != i]
+    if not others:
+        return None
+    return others[0]
+
+
 def machine_lock_range(
     machine: Any,
     parameter: str = "f2",
@@ -115,11 +136,10 @@ def machine_lock_range(
     except ParameterError:
         layout = None
     ex = machine.exciters
-    partners = [k for k, e in enumerate(ex) if e.harmonic == ex[i].harmonic and k != i]
-    if layout is None and not partners:
-        raise ParameterError(f"parameter = {parameter!r}: {label} has no other exciter of "
-                             f"its harmonic ({ex[i].harmonic}) to lock to",
-                             field_name="parameter")
+    partner = _partner(machine, i)
+    if layout is None and partner is None:
+        raise ParameterError(f"parameter = {parameter!r}: {label} has no other exciter to "
+                             "lock to (it is the machine's only one)", field_name="parameter")
     start = float(getattr(motors[i], attr))
     step, tolerance = bracket_steps(parameter, start, step, tolerance)
 
@@ -134,10 +154,13 @@ def machine_lock_range(
             res = run.to_simulation_result(*layout)
             lk = res.lock(t_end - window, t_end, drift_tol=DRIFT_TOL)
             return LockProbe(value, bool(lk.locked), lk.theta, float(lk.drift))
-        pair = {ex[i].name, ex[partners[0]].name}
+        pair = {ex[i].name, ex[partner].name}
         pl = next(p for p in run.phase_locks(t_end - window, t_end)
                   if {p.exciter, p.reference} == pair)
-        sign = -1.0 if pl.exciter == ex[i].name else 1.0  # pl: phi_exciter - phi_reference
+        # pl: weights[0] phi_exciter + weights[1] phi_reference; theta falls as the
+        # detuned exciter speeds up
+        w = pl.weights[0] if pl.exciter == ex[i].name else pl.weights[1]
+        sign = -1.0 if w > 0 else 1.0
         locked = abs(pl.drift) < DRIFT_TOL
         theta = float((sign * pl.mean) % TWO_PI) if locked else None
         return LockProbe(value, locked, theta, sign * float(pl.drift))

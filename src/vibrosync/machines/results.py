@@ -5,7 +5,9 @@ its own (:mod:`vibrosync.simulation.backends`: a warm-up call that compiles or l
 cached code, segments between kicks, a pause about once per simulated second for the
 progress callback, stall windows restarted at each kick).  :class:`MachineSimulation`
 holds the samples and analyses windows of them: mean speeds, the phase differences of
-exciters of equal harmonic with their drift (the lock rule of
+exciters of equal harmonic and, across harmonics, theta = (n/g) phi_i - (n0/g) phi_j of
+the first exciters of two harmonic groups (n0 the lowest, g = gcd(n, n0)), with their
+drift (the lock rule of
 :class:`vibrosync.simulation.LockResult`: |drift| < LOCK_DRIFT_TOL), the path of any point
 (exact rotation) with its stroke, axis ratio, angle and peak acceleration
 (the definitions of :mod:`vibrosync.machines.linear`).
@@ -106,13 +108,40 @@ def _max_steps() -> int:
 
 @dataclass(frozen=True)
 class PhaseLock(ResultMixin):
-    """Phase difference of an exciter to the first of its harmonic group over a window."""
+    """Phase difference of an exciter to a reference exciter over a window:
+    ``weights[0] phi_exciter + weights[1] phi_reference`` (module docstring).
+
+    Within a harmonic group: the exciter against the first of its group, weights (1, -1).
+    Across groups: the first exciter of a group of harmonic n against the first exciter of
+    the lowest harmonic n0, theta = (n/g) phi_reference - (n0/g) phi_exciter with g =
+    gcd(n, n0) (the theta of :func:`vibrosync.machines.machine_averaging` and the paper's
+    theta = 3 phi1 - phi2), weights (-n0/g, n/g).
+    """
 
     exciter: str = quantity("", "exciter")
-    reference: str = quantity("", "first exciter of the group")
+    reference: str = quantity("", "first exciter of its group (of the lowest harmonic "
+                              "across groups)")
     mean: float = quantity("rad", "period-mean phase difference, in [-pi, pi)")
     drift: float = quantity("rad/s", "slope of a linear fit")
     locked: bool = quantity("", f"|drift| < {LOCK_DRIFT_TOL} rad/s")
+    weights: tuple[int, int] = quantity("", "the difference is weights[0] phi_exciter + "
+                                        "weights[1] phi_reference", default=(1, -1))
+
+    @property
+    def definition(self) -> str:
+        """The phase difference as a formula, e.g. ``3 phi(slow) - phi(fast)``."""
+        terms = sorted(((self.weights[0], self.exciter), (self.weights[1], self.reference)),
+                       key=lambda wn: -wn[0])
+        text = ""
+        for k, (w, name) in enumerate(terms):
+            sign = "-" if w < 0 else ("+" if k else "")
+            mag = "" if abs(w) == 1 else f"{abs(w)} "
+            text += f"{' ' if k else ''}{sign}{' ' if k else ''}{mag}phi({name})"
+        return text
+
+    def to_dict(self) -> dict[str, Any]:
+        """The fields, and the difference as a formula (``definition``)."""
+        return {**super().to_dict(), "definition": self.definition}
 
 
 @dataclass(frozen=True)
@@ -239,24 +268,36 @@ class MachineSimulation:
         return (ph[b] - ph[a]) / (self.t[b] - self.t[a])
 
     def phase_locks(self, t0: float, t1: float) -> tuple[PhaseLock, ...]:
-        """Phase differences phi_k - phi_first within each harmonic group (module doc):
-        the mean over whole base periods and the drift of a linear fit."""
+        """Phase differences over [t0, t1] (:class:`PhaseLock`): phi_k - phi_first within
+        each harmonic group, then the first exciter of every higher harmonic against the
+        first of the lowest, theta = (n/g) phi_first_lowest - (n0/g) phi_first_n; each
+        the mean over whole periods and the drift of a line through the period means (the
+        simulator's lock rule)."""
         sel = self._window(t0, t1)
-        out = []
         i0 = 3 * len(self.machine.bodies)
         ex = self.machine.exciters
-        for n in sorted({e.harmonic for e in ex}):
-            idx = [i for i, e in enumerate(ex) if e.harmonic == n]
-            speed = self.states[sel, self.n_q + i0 + idx[0]]
-            for i in idx[1:]:
-                d = self.states[sel, i0 + i] - self.states[sel, i0 + idx[0]]
-                # the lock rule of the simulator: a line through the period means
-                tt, dm = _period_mean(self.t[sel], d, speed)
-                slope, _ = _linear_fit(tt, dm)
-                # circular mean (robust to a wrap inside the window)
-                mean = math.atan2(float(np.mean(np.sin(dm))), float(np.mean(np.cos(dm))))
-                out.append(PhaseLock(ex[i].name, ex[idx[0]].name, float(wrap_pi(mean)),
-                                     float(slope), bool(abs(slope) < LOCK_DRIFT_TOL)))
+        groups = [[i for i, e in enumerate(ex) if e.harmonic == n]
+                  for n in sorted({e.harmonic for e in ex})]
+
+        def lock(i: int, ref: int, weights: tuple[int, int], period_of: int) -> PhaseLock:
+            d = (weights[0] * self.states[sel, i0 + i]
+                 + weights[1] * self.states[sel, i0 + ref])
+            # the period of the ripple: of rotor period_of's speed over its harmonic
+            speed = self.states[sel, self.n_q + i0 + period_of] / ex[period_of].harmonic
+            tt, dm = _period_mean(self.t[sel], d, speed)
+            slope, _ = _linear_fit(tt, dm)
+            # circular mean (robust to a wrap inside the window)
+            mean = math.atan2(float(np.mean(np.sin(dm))), float(np.mean(np.cos(dm))))
+            return PhaseLock(ex[i].name, ex[ref].name, float(wrap_pi(mean)), float(slope),
+                             bool(abs(slope) < LOCK_DRIFT_TOL), weights)
+
+        out = [lock(i, idx[0], (1, -1), idx[0]) for idx in groups for i in idx[1:]]
+        base = groups[0][0] if groups else 0
+        n0 = ex[base].harmonic if groups else 1
+        for idx in groups[1:]:
+            n = ex[idx[0]].harmonic
+            g = math.gcd(n, n0)
+            out.append(lock(idx[0], base, (-(n0 // g), n // g), base))
         return tuple(out)
 
     def point_path(self, body: str, at: tuple[float, float] | None = None, t0: float = 0.0,
