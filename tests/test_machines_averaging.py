@@ -204,10 +204,11 @@ def test_simulated_locking_range_at_two_harmonics_matches_the_averaging(example,
     # lock-range by simulation (analysis.machine_locking: probes of 30 s judged on theta =
     # n phi_slow - phi_fast over the last 10 s) against the averaging's range, an
     # independent computation (periodic orbits, no transient).  Measured edge gaps:
-    # two-to-one 2.8e-3 / 1.0e-2 Hz, three-to-one 2.5e-3 / 2.4e-3 Hz, against half-widths
+    # two-to-one 1.6e-3 / 2.8e-3 Hz, three-to-one 1.6e-3 / 1.5e-3 Hz, against half-widths
     # of 0.567 / 0.772 Hz; the search's own resolution is 4e-4 / 6e-4 Hz, the rest a
     # probe's finite length near an edge (there the phase relaxes slowly and the last 10 s
-    # still drift by up to DRIFT_TOL).  Tolerance 3 % of the half-width.
+    # still drift by up to DRIFT_TOL; with the CLI's 20 s probes the gaps grow to 1e-2 Hz).
+    # Tolerance 3 % of the half-width.
     from vibrosync.analysis.machine_locking import machine_lock_range
 
     machine, res = request.getfixturevalue(example)

@@ -82,6 +82,30 @@ def report(name, m):
     return "\n".join(lines) + "\n"
 
 
+def ratio_report(name, m):
+    """Exciters at two harmonics: the averaging (theory) against the simulation (the
+    lock-range search of the generated equations, and a 30 s run at the range's centre)."""
+    from vibrosync.analysis.averaging import detune
+    from vibrosync.analysis.machine_locking import machine_lock_range
+    from vibrosync.machines import machine_averaging
+    from vibrosync.machines.motors import sized_motors
+
+    avg = machine_averaging(m, thetas=np.linspace(0.0, 2 * math.pi, 24, endpoint=False))
+    rng = machine_lock_range(m, "f2")
+    slow, fast = sized_motors(m)
+    run = simulate_machine(m, motors=(slow, detune(fast, avg.center)), t_end=30.0)
+    (lock,) = run.phase_locks(25.0, 30.0)
+    lines = [f"### {name} ({lock.definition})", "",
+             "| quantity | theory (averaging) | simulation | unit |", "|---|---|---|---|"]
+    lines.append(f"| lower edge of f2 | {avg.locked_range[0]:.4f} | {rng.locked_min:.4f} | Hz |")
+    lines.append(f"| upper edge of f2 | {avg.locked_range[1]:.4f} | {rng.locked_max:.4f} | Hz |")
+    lines.append(f"| theta at the centre | {avg.theta_center:.5f} | "
+                 f"{lock.mean % (2 * math.pi):.5f} | rad |")
+    lines.append(f"| sized motor's f2 | {avg.f_nominal:.4f} | "
+                 f"{'inside' if avg.locked else 'outside'} the range | Hz |")
+    return "\n".join(lines) + "\n"
+
+
 def main() -> None:
     p = vs.preset("fig8")
     ref = simulate(p, t_end=40.0, events=(paper_kick(),))
@@ -98,6 +122,8 @@ def main() -> None:
     ex = (dataclasses.replace(m.exciters[0], at=(-1.4, 0.0)),
           dataclasses.replace(m.exciters[1], at=(1.4, 0.0)))
     print(report("co-rotating-pair far", m.replace(exciters=ex)))
+    for name in ("two-to-one", "three-to-one"):
+        print(ratio_report(name, load_machine(HERE / f"{name}.toml")))
 
 
 if __name__ == "__main__":
