@@ -1,8 +1,9 @@
 """Benchmark of the simulator (Hou et al., Machines 2025, 13, 534, Section 7 scenario).
 
 Run as ``python benchmarks/bench_simulation.py [--repeat N] [--scipy-runs N]
-[--compare-with SRC]``.  Prints, in one run, each figure beside issue 12's "today" (and
-the figure of the session before this benchmark was rewritten), with the ratio:
+[--compare-with SRC] [--tolerances]``.  Prints, in one run, each figure beside issue 12's
+"today" (and the figure of the session before this benchmark was rewritten), with the
+ratio:
 
 * first-call compile time of the compiled backend (fresh process, empty Numba cache) and
   the cached start-up (fresh process, warm cache): import + a 0.01 s simulation;
@@ -31,6 +32,23 @@ Where the time goes (fig8, 40 s, Kloss, kick; the findings behind the fast path)
   implicit) removes the rejections but needs 121 490 steps (850 719 RHS, twice
   DOP853's) for a 10x larger theta error, as its order 5 against 8 costs more than the
   stiffness; other controllers (PI 0.7/0.4, 0.6/0.2, ...) take more steps.
+* Accuracy, not stability, sets the step (``--tolerances``, one run, load average 2):
+  from rtol 1e-5 to 1e-10 the steps grow by x1.27-1.36 per decade of rtol, Kloss and
+  ideal drives alike, the 10^(1/8) = 1.33 of an error controlled at order 8; a step
+  limited by stability would not shrink with the tolerance.  Kloss needs 2.2-2.4x the
+  steps of ideal drives at every tolerance (11 241 / 4 880 at 1e-5, 25 828 / 11 606 at
+  1e-8, 46 316 / 20 699 at 1e-10), i.e. an error constant about 2.3^8 ~ 800x larger,
+  and its theta error against a rtol 1e-12 run falls with the tolerance (7.8e-4 rad at
+  1e-5, 1.7e-6 at 1e-8, 1.5e-9 at 1e-10): the steps buy accuracy that is there to buy.
+  The rejections (2 600-4 300 whatever the tolerance, about 85 per simulated second,
+  spread evenly over the run: the error estimate swinging within each vibration period)
+  cost 10 % of the RHS.  An error weight on each component's largest magnitude so far
+  (instead of max(|y_n|, |y_n+1|), which shrinks as a velocity crosses zero) took 5 %
+  fewer steps for a 3x larger theta error at each rtol (1e-7 ... 1e-10, measured with an
+  instrumented copy of the stepper): worse at equal accuracy, not adopted.  So at the
+  fig8 machine's own accuracy the step count is the method's, and the C reference's
+  14 246 steps belong to a model with a softer motor law (its steps are those of the
+  ideal drives here, 11 606, plus 23 %).
 * Per step.  Before: 19 000 instructions per step of the stepper's own arithmetic (sums
   over stages with a variable stage index, one component at a time) and about 40 atomic
   reference-count operations per RHS call (Numba's NRT on array arguments and views):
@@ -135,6 +153,29 @@ def _row(label, call, integ, st):
     return ns
 
 
+def _tolerance_scan(p, motors) -> None:
+    """Work against accuracy: steps, rejected steps and RHS of the fig8 scenario at rtol
+    1e-5 ... 1e-10 (atol = rtol / 100), Kloss and ideal drives, and the largest error of
+    theta(t) over the run against a run at rtol 1e-12, atol 1e-14 (Kloss)."""
+    from vibrosync import simulation as S
+
+    kw = dict(t_end=40.0, events=(S.paper_kick(),))
+    ref = S.simulate(p, motors=motors, rtol=1e-12, atol=1e-14, **kw).data.theta.values
+    print("tolerance scan (fig8 40 s, kick; atol = rtol/100; theta error against rtol 1e-12):")
+    prev: dict[str, int] = {}
+    for rtol in (1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10):
+        for label, mot in (("Kloss", motors), ("ideal", "ideal")):
+            r = S.simulate(p, motors=mot, rtol=rtol, atol=rtol * 1e-2, **kw)
+            st = r.stats
+            err = (f"max |theta - ref| {np.max(np.abs(r.data.theta.values - ref)):.2e} rad"
+                   if label == "Kloss" else "")
+            grow = (f"x{st.n_steps / prev[label]:.2f} per decade" if label in prev else "")
+            prev[label] = st.n_steps
+            print(f"  rtol {rtol:.0e} {label:5s}: {st.n_steps:6d} steps ({st.n_rejected:5d} "
+                  f"rej.) {st.n_rhs:7d} RHS  {grow:16s} {err}")
+    print("  (an error controlled at order 8 grows the steps by 10^(1/8) = x1.33 per decade)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=7, help="runs of the scenario per method")
@@ -142,6 +183,8 @@ def main() -> None:
     ap.add_argument("--compare-with", default=None,
                     help="a source tree (its src/ folder) of another version to run too")
     ap.add_argument("--no-startup", action="store_true", help="skip the fresh processes")
+    ap.add_argument("--tolerances", action="store_true",
+                    help="also the tolerance scan (steps and theta error, rtol 1e-5..1e-10)")
     args = ap.parse_args()
 
     if not args.no_startup:
@@ -243,6 +286,8 @@ def main() -> None:
     print(f"max |theta_fast - theta_reference| over the run: {d:.2e} rad (rtol 1e-8; "
           "tests/test_methods.py checks both against a rtol 1e-12 reference)")
 
+    if args.tolerances:
+        _tolerance_scan(p, motors)
     if args.scipy_runs < 1:
         return
     sci = []
