@@ -46,9 +46,10 @@ Where the time goes (fig8, 40 s, Kloss, kick; the findings behind the fast path)
   (instead of max(|y_n|, |y_n+1|), which shrinks as a velocity crosses zero) took 5 %
   fewer steps for a 3x larger theta error at each rtol (1e-7 ... 1e-10, measured with an
   instrumented copy of the stepper): worse at equal accuracy, not adopted.  So at the
-  fig8 machine's own accuracy the step count is the method's, and the C reference's
-  14 246 steps belong to a model with a softer motor law (its steps are those of the
-  ideal drives here, 11 606, plus 23 %).
+  fig8 machine's own accuracy the step count is the method's.  The C reference's 14 246
+  steps (docs/PERFORMANCE.md) are 1.23x the ideal drives' 11 606 here and 0.55x Kloss's:
+  what a motor law much softer than fig8's Kloss curve would give (its parameters are
+  not published there, so this is an inference, not a measurement).
 * Per step.  Before: 19 000 instructions per step of the stepper's own arithmetic (sums
   over stages with a variable stage index, one component at a time) and about 40 atomic
   reference-count operations per RHS call (Numba's NRT on array arguments and views):
