@@ -259,3 +259,22 @@ def test_ctrl_c_inside_a_lazy_import_is_an_interrupt(monkeypatch):
     monkeypatch.setattr(synchronization, "sync_coefficients", broken_import)
     result = run("sync")  # a real import error is a bug: it keeps its traceback
     assert isinstance(result.exception, ImportError) and result.exit_code == 1
+
+
+def test_ctrl_c_while_the_options_are_parsed_says_so(monkeypatch, capsys):
+    # Ctrl-C before the command's body runs (Typer parsing the options or setting up the
+    # context: seen under load with `simulate`, 0.6-0.8 s after start) reaches Typer,
+    # which turns it into a silent exit code 130; the entry point adds the one line
+    import typer.core
+
+    from vibrosync.cli import main
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(typer.core.TyperGroup, "make_context", interrupted)
+    monkeypatch.setattr(sys, "argv", ["vibrosync", "sync", "--json"])
+    with pytest.raises(SystemExit) as stop:
+        main()
+    assert stop.value.code == 130
+    assert capsys.readouterr().err == "interrupted: nothing was written\n"

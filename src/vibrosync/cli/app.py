@@ -198,4 +198,8 @@ def main() -> None:
         sys.exit(EXIT_INTERRUPTED)
     if _INTERRUPT_HINT.get("seen"):
         _exit_after_interrupt()
+    if code == EXIT_INTERRUPTED:
+        # a Ctrl-C outside the command's own body (while the options are parsed or the
+        # context is set up): Typer turns it into a silent exit code 130
+        typer.echo("interrupted: nothing was written", err=True)
     sys.exit(code if isinstance(code, int) else 0)
