@@ -8,7 +8,8 @@
   which checks the name against the fields with this module's :func:`parse_value`);
 - ``--axis NAME=START:STOP:NUM`` / ``NAME=V1,V2,...``: :func:`parse_axis`;
 - ``--sample NAME=KIND:A:B``: :func:`parse_distribution`;
-- ``--kick TIME:DPHI``: :func:`parse_kick`.
+- ``--kick TIME:DPHI``: :func:`parse_kick`;
+- ``--point LABEL=BODY:X,Y`` (a named point of a described machine): :func:`parse_point`.
 
 Every error is a :class:`~vibrosync.errors.ParameterError` (a ``ValueError``) of one line
 that quotes the text it could not read.
@@ -34,6 +35,7 @@ __all__ = [
     "parse_distribution",
     "parse_kick",
     "parse_motor_assignment",
+    "parse_point",
     "parse_value",
 ]
 
@@ -125,21 +127,27 @@ def parse_motor_assignment(text: str) -> tuple[str, float] | None:
 
 
 _AXIS_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)?$")
+#: A field path of a described machine (``exciter.motor-2.motor.f_supply``): dotted parts
+#: of letters, digits, '_' and '-' (the names of machine entries).
+_PATH_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_-]*(\.[A-Za-z_][A-Za-z0-9_-]*)*$")
 
 
-def parse_axis(text: str) -> tuple[str, np.ndarray]:
+def parse_axis(text: str, *, path: bool = False) -> tuple[str, np.ndarray]:
     """Parse a sweep axis as given on the command line.
 
     ``"kpsi1=2e4:8e4:61"`` -> ``("kpsi1", np.linspace(2e4, 8e4, 61))`` (start:stop:num,
     both ends included); ``"rl=0.5,1,2"`` -> a list; ``"beta1=pi/6"`` -> one value.
-    Numbers may be expressions such as ``pi/3`` (see :func:`parse_value`).
+    Numbers may be expressions such as ``pi/3`` (see :func:`parse_value`).  ``path=True``:
+    NAME is a machine's field path (``body.screen.mass``, checked against the machine by
+    :func:`vibrosync.machines.paths.check_paths`).
     """
     if "=" not in text:
         raise ParameterError(f"--axis expects NAME=START:STOP:NUM or NAME=V1,V2,..., got {text!r}")
     name, _, spec = text.partition("=")
     name, spec = name.strip(), spec.strip()
-    if not _AXIS_NAME.match(name):
-        raise ParameterError(f"--axis {text!r}: {name!r} is not a parameter name", field_name=name)
+    if not (_PATH_NAME if path else _AXIS_NAME).match(name):
+        what = "field path" if path else "parameter name"
+        raise ParameterError(f"--axis {text!r}: {name!r} is not a {what}", field_name=name)
     if not spec:
         raise ParameterError(f"--axis {text!r}: no values after '='", field_name=name)
     try:
@@ -197,3 +205,20 @@ def parse_kick(text: str) -> tuple[float, float]:
         return parse_value(t_text), parse_value(d_text)
     except ValueError as exc:
         raise CliError(f"--kick {text!r}: {exc}") from None
+
+
+def parse_point(text: str) -> tuple[str, tuple[str, tuple[float, float]]]:
+    """``--point LABEL=BODY:X,Y`` (e.g. ``feed=screen:1.2,0``): a named point of a body
+    (body frame, m) -> ``(label, (body, (x, y)))``; the body is checked by the machine."""
+    label, eq, spec = text.partition("=")
+    body, colon, xy = spec.partition(":")
+    label, body = label.strip(), body.strip()
+    parts = xy.split(",")
+    if not (eq and colon and label and body and len(parts) == 2):
+        raise CliError(f"--point expects LABEL=BODY:X,Y (e.g. feed=screen:1.2,0), got {text!r}")
+    if not _PATH_NAME.match(label) or "." in label:
+        raise CliError(f"--point {text!r}: {label!r} is not a name (letters, digits, _ -)")
+    try:
+        return label, (body, (parse_value(parts[0]), parse_value(parts[1])))
+    except ValueError as exc:
+        raise CliError(f"--point {text!r}: {exc}") from None
