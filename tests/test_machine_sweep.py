@@ -226,5 +226,8 @@ def test_paper_file_simulation_sweep_gives_the_paper_machines_record(paper_machi
                                    err_msg=name)
         assert b[name].attrs == a[name].attrs
     assert set(SimulationPoint().units) <= set(b.data_vars)
-    assert "EB2.phase" not in b  # the exciters are at 1:3, no group of equal harmonic
+    # the exciters are at 1:3: their lock is theta = 3 phi(EB1) - phi(EB2) (PhaseLock
+    # across harmonics), not locked after 3 s, as the paper record says too
+    assert "EB2.phase" in b and "EB1.phase" not in b
+    assert bool(b["EB2.locked"].values[0]) == bool(b["locked_after"].values[0]) is False
     assert "EB1.mean_speed" in b and "IB.stroke" in b
