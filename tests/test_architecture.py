@@ -25,6 +25,7 @@ LAYERS: dict[str, int] = {
     "vibrosync._json": 0,
     "vibrosync.syntax": 0,
     "vibrosync._compat": 0,
+    "vibrosync._roots": 0,
     # 1: closed-form theory (NumPy only)
     "vibrosync.theory": 1,
     # deprecated paths of vibrosync.theory.*

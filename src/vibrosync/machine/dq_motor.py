@@ -13,8 +13,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy import optimize
 
+from vibrosync._roots import brentq
 from vibrosync.machine.motor_models import (
     _DQ_LM_OVER_LL,
     _DQ_RS_OVER_RR,
@@ -394,7 +394,7 @@ class DQMotor(MotorRecord):
         # The ratio Tb/T(s_r) is 1 where the breakdown slip equals s_r and grows on both
         # sides; the physical root has s_r < sb (rated point on the stable branch).
         s_r = ref.rated_slip
-        lo = optimize.brentq(
+        lo = brentq(
             lambda lr: build(math.exp(lr), 1.0).breakdown()[0] - s_r,
             math.log(1e-10), math.log(1e4), xtol=1e-14, rtol=1e-14, maxiter=200,
         )
@@ -405,7 +405,7 @@ class DQMotor(MotorRecord):
                 "DQMotor.from_rated", "breakdown_ratio", breakdown_ratio,
                 "cannot be reached with these rs_over_rr, lm_over_ll", "1",
             )
-        log_rho = optimize.brentq(excess, lo, hi, xtol=1e-14, rtol=1e-14, maxiter=200)
+        log_rho = brentq(excess, lo, hi, xtol=1e-14, rtol=1e-14, maxiter=200)
         rho = math.exp(log_rho)
         unit = build(rho, 1.0)
         scale = unit.steady_torque(omega_r) / rated_torque

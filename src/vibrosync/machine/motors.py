@@ -19,8 +19,8 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy import optimize
 
+from vibrosync._roots import brentq
 from vibrosync.machine.dq_motor import DQMotor, DQSteadyState
 from vibrosync.machine.motor_kernels import motor_derivs, motor_eval, motor_torque
 from vibrosync.machine.motor_models import (
@@ -228,8 +228,9 @@ def operating_point(
     the motoring and the generating breakdown speeds, ws (1 - sb) .. ws (1 - sb_gen),
     where dT/d omega < 0.  ``load_torque`` is a number (N*m) or a callable of the speed
     (rad/s), e.g. friction f omega plus a vibration load.  The root is bracketed on that
-    branch (brentq); if the load exceeds the breakdown torque there is no such point and
-    a MotorParameterError is raised (the motor stalls).  IdealDrive: its speed.
+    branch (brentq of :mod:`vibrosync._roots`, bit for bit SciPy's); if the load exceeds
+    the breakdown torque there is no such point and a MotorParameterError is raised (the
+    motor stalls).  IdealDrive: its speed.
     """
     load = _as_load(load_torque)
     if isinstance(motor, IdealDrive):
@@ -257,7 +258,7 @@ def operating_point(
             "operating_point", "load_torque", float(load(w_lo)),
             f"has no stable operating point (motor breakdown torque {t_lo:.6g})", "N*m",
         )
-    w = optimize.brentq(f, w_lo, w_hi, xtol=1e-13, rtol=4 * np.finfo(float).eps)
+    w = brentq(f, w_lo, w_hi, xtol=1e-13, rtol=4 * np.finfo(float).eps)
     h = 1e-6 * ws
     stiff = (f(w + h) - f(w - h)) / (2 * h)
     return OperatingPoint(float(w), (ws - w) / ws, float(tm(w)), stiff)
