@@ -30,7 +30,8 @@ except SystemExit as exc:
 
 
 def _heavy_after(body: str) -> set[str]:
-    code = _PROBE.format(body=body, heavy=HEAVY + ("dask.array", "scipy.optimize"))
+    code = _PROBE.format(body=body, heavy=HEAVY + ("dask.array", "scipy.optimize",
+                                                   "scipy.spatial", "scipy.integrate"))
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     return set(json.loads(out.stdout.strip().splitlines()[-1]))
@@ -63,8 +64,24 @@ def test_closed_form_commands_and_help_load_nothing_heavy(args):
 def test_simulate_command_loads_the_simulator_only():
     got = _heavy_after(_CLI.format(args=["simulate", "--preset", "fig8", "--t-end", "0.05",
                                          "--json"]))
-    assert {"numba", "xarray"} <= got  # the compiled stepper and the result's Dataset
-    # no plotting, no distributed computing, no web app; xarray's check for dask arrays
-    # is not run on the simulator's own NumPy samples
-    assert not got & {"matplotlib", "dask.array", "distributed", "panel", "bokeh", "zarr",
+    assert "numba" in got  # the compiled stepper (Numba itself imports scipy and its BLAS)
+    # the motors' operating points use vibrosync's own brentq, not scipy.optimize; the
+    # digest reads the NumPy samples, so the Dataset (xarray, pandas) is never built; no
+    # plotting, no distributed computing, no web app
+    assert not got & {"scipy.optimize", "scipy.spatial", "scipy.integrate", "xarray",
+                      "pandas", "matplotlib", "dask", "distributed", "panel", "bokeh", "zarr",
                       "sympy"}
+
+
+def test_simulate_command_with_d_q_motors_loads_no_root_finder_of_scipy():
+    got = _heavy_after(_CLI.format(args=["simulate", "--preset", "fig9", "--motor", "dq",
+                                         "--t-end", "0.05", "--json"]))
+    assert not got & {"scipy.optimize", "xarray", "pandas"}
+
+
+def test_simulate_command_writing_netcdf_builds_the_dataset(tmp_path):
+    out = tmp_path / "run.nc"
+    got = _heavy_after(_CLI.format(args=["simulate", "--preset", "fig8", "--t-end", "0.05",
+                                         "--json", "--out", str(out)]))
+    assert {"xarray", "pandas"} <= got and out.stat().st_size > 0
+    assert "scipy.optimize" not in got

@@ -49,8 +49,8 @@ __all__ = [
 
 def rotor_load(params: Params, i: int, w: float) -> float:
     """Mean load torque (N*m) on rotor i (0, 1) turning at constant speed w (rad/s)."""
+    from vibrosync.theory.damped import frf
     from vibrosync.theory.modal import chain
-    from vibrosync.theory.response import frf
 
     mo = (params.mo1, params.mo2)[i]
     fric = (params.f1, params.f2)[i]
@@ -103,7 +103,7 @@ def ripple_torques(params: Params, speeds: tuple[float, float] | None = None) ->
     at the frequencies w_j +- w_i, which average to zero over time.  Same-speed rotors
     (n = 1) give 0: their mutual torque is the synchronizing torque, not a ripple.
     """
-    from vibrosync.theory.response import frf
+    from vibrosync.theory.damped import frf
 
     if speeds is None:
         speeds = (float(params.wm), float(params.n * params.wm))
@@ -137,7 +137,7 @@ def linear_steady_state(
     ``initial_state="steady"`` and to check the simulator against the closed form.
     """
     from vibrosync.machine.dynamics import shaft_positions
-    from vibrosync.theory.response import frf
+    from vibrosync.theory.damped import frf
 
     s = shaft_positions(params, mount)
     y = np.zeros(N_MECH)

@@ -7,13 +7,12 @@ import inspect
 import math
 import mmap
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import xarray as xr
 
 from vibrosync.errors import ParameterError
-from vibrosync.machine.dynamics import N_MECH, STATE_NAMES, Mount, check_mechanics, pack_params
+from vibrosync.machine.dynamics import N_MECH, Mount, check_mechanics, pack_params
 from vibrosync.machine.sizing import (
     linear_steady_state,
     motor_inertias,
@@ -24,9 +23,14 @@ from vibrosync.machine.sizing import (
 from vibrosync.simulation.backends import MAX_STEPS, _run_compiled, _run_scipy, resolve_method
 from vibrosync.simulation.events import Kick
 from vibrosync.simulation.result import SimulationResult
+from vibrosync.simulation.samples import RunSamples, time_coordinate
 from vibrosync.theory.params import Params
 
-__all__ = ["simulate", "simulate_options", "RTOL_RANGE", "ATOL_RANGE", "DOP853_STABILITY"]
+if TYPE_CHECKING:
+    import xarray as xr
+
+__all__ = ["simulate", "simulate_options", "RTOL_RANGE", "ATOL_RANGE", "DOP853_STABILITY",
+           "time_coordinate"]  # time_coordinate: from vibrosync.simulation.samples
 
 
 def _positive(name: str, value: Any, unit: str) -> float:
@@ -442,8 +446,9 @@ def sample_times(t_end: float, sample_dt: float) -> np.ndarray:
 
 def _finish(run: _Run, status: str, t_fail: float | None, k_out: int, stats: Any,
             message: str) -> SimulationResult:
-    """The result of an integrated run (samples [0, k_out) of ``run.out``)."""
-    data = _dataset(run.params, run.pair, run.n_states, run.t_out[:k_out], run.out[:k_out])
+    """The result of an integrated run (samples [0, k_out) of ``run.out``; its Dataset is
+    built when first asked for, :mod:`vibrosync.simulation.samples`)."""
+    data = RunSamples.of_run(run.params, run.n_states, run.t_out[:k_out], run.out[:k_out])
     return SimulationResult(
         data=data, stats=stats, status=status, message=message, t_fail=t_fail,
         params=run.params, motors=tuple(run.pair), events=tuple(run.kicks),
@@ -451,40 +456,10 @@ def _finish(run: _Run, status: str, t_fail: float | None, k_out: int, stats: Any
     )
 
 
-def _dataset(params, pair, n_states, t, arr) -> xr.Dataset:
-    """The samples as a Dataset.  The variables are built from NumPy arrays directly
-    (``fastpath``) and the time index by :func:`time_coordinate`: xarray's checks of other
-    array types import dask when it is installed, a third of a second at the first run of
-    a process."""
-    n = N_MECH + sum(n_states)
-    units = {"x1": "m", "y1": "m", "psi1": "rad", "x2": "m", "y2": "m", "psi2": "rad",
-             "phi1": "rad", "phi2": "rad"}
+def _dataset(params: Params, pair: Sequence[Any], n_states: Sequence[int], t: np.ndarray,
+             arr: np.ndarray) -> xr.Dataset:
+    """The samples of a run of the paper's machine as a Dataset
+    (:meth:`RunSamples.to_dataset`; ``pair``: the motor models, one per entry of
+    ``n_states``)."""
+    return RunSamples.of_run(params, n_states, t, arr).to_dataset()
 
-    def var(dims: Any, values: np.ndarray, attrs: dict[str, str]) -> xr.Variable:
-        return xr.Variable(dims, np.asarray(values, dtype=float), attrs, fastpath=True)
-
-    data: dict[str, Any] = {}
-    for j, name in enumerate(STATE_NAMES):
-        base = name[1:] if j >= 8 else name
-        u = units[base] + ("/s" if j >= 8 else "")
-        data[name] = var("t", arr[:, j], {"units": u})
-    data["Te1"] = var("t", arr[:, n], {"units": "N*m", "long_name": "torque on EB1"})
-    data["Te2"] = var("t", arr[:, n + 1], {"units": "N*m", "long_name": "torque on EB2"})
-    theta = params.n * arr[:, 6] - arr[:, 7]
-    data["theta"] = var("t", theta, {"units": "rad", "long_name": "n phi1 - phi2 (continuous)"})
-    k = N_MECH
-    for i in range(len(pair)):
-        if n_states[i]:
-            dims = ("t", f"motor{i + 1}_state")
-            data[f"motor{i + 1}_states"] = var(dims, arr[:, k:k + n_states[i]], {})
-            k += n_states[i]
-    return xr.Dataset(data, coords=time_coordinate(var("t", t, {"units": "s"})))
-
-
-def time_coordinate(t: xr.Variable) -> xr.Coordinates:
-    """The time coordinate of a run's samples with its index built here (xarray would
-    otherwise check the values for a dask array, importing dask at a process's first run)."""
-    import pandas as pd
-
-    index = xr.indexes.PandasIndex(pd.Index(t.values, name="t"), "t")
-    return xr.Coordinates({"t": t}, indexes={"t": index})

@@ -1,7 +1,8 @@
 """The result of a run: data, statistics, status, and the steady-state analysis.
 
-:class:`SimulationResult` holds the sampled states as an xarray Dataset with units, the
-solver statistics and the status, and analyses windows of it: mean speeds, the lock test
+:class:`SimulationResult` holds the sampled states as an xarray Dataset with units (built
+on first access from the run's NumPy samples, :mod:`vibrosync.simulation.samples`), the
+solver statistics and the status, and analyses windows of them: mean speeds, the lock test
 of theta = n phi1 - phi2 (:class:`LockResult`: locked / settling / drifting), speed
 indicators (minimum, swing, hunting), amplitudes (Section 4.2 definition) and the
 before/after-kick digest of :meth:`SimulationResult.digest` (:mod:`vibrosync.simulation.summary`);
@@ -16,10 +17,9 @@ import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import xarray as xr
 
 from vibrosync._io import atomic_write_bytes
 from vibrosync._json import ResultMixin, dumps, jsonable, quantity
@@ -28,8 +28,12 @@ from vibrosync.errors import SimulationError
 from vibrosync.machine import motors as _motors
 from vibrosync.machine.motors import FreeRotor
 from vibrosync.simulation.events import Kick
+from vibrosync.simulation.samples import RunSamples
 from vibrosync.simulation.summary import WINDOWS, RunSummary, WindowSummary
 from vibrosync.theory.params import Params
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 __all__ = [
     "LOCK_DRIFT_TOL",
@@ -201,6 +205,24 @@ class SimulatedAmplitudes(ResultMixin):
     t1: float = quantity("s", "end of the window")
 
 
+class _Data:
+    """The ``data`` field of :class:`SimulationResult`: the Dataset given, or the one built
+    from the run's :class:`~vibrosync.simulation.samples.RunSamples` at the first access
+    (then kept).  The analysis methods read the samples without building it."""
+
+    def __get__(self, obj: Any, owner: Any = None) -> Any:
+        if obj is None:  # no class-level default: the field stays required
+            raise AttributeError("data")
+        value = obj.__dict__["_data"]
+        if isinstance(value, RunSamples):
+            value = value.to_dataset()
+            obj.__dict__["_data"] = value
+        return value
+
+    def __set__(self, obj: Any, value: Any) -> None:
+        obj.__dict__["_data"] = value  # the dataclass __init__; frozen otherwise
+
+
 @dataclass(frozen=True, eq=False)
 class SimulationResult:
     """One simulation run (Section 7): data, statistics, status and analysis.
@@ -212,6 +234,9 @@ class SimulationResult:
         rates dx1 ... dphi2 (m/s, rad/s), Te1 Te2 (N*m, motor torque or, for an ideal
         drive, the torque it must supply), theta = n phi1 - phi2 (rad, continuous; kicks
         show as jumps), motor1_states / motor2_states when the motors have states.
+        Given as a Dataset or as the run's
+        :class:`~vibrosync.simulation.samples.RunSamples`, from which the Dataset is
+        built at the first access (the digest, lock test and amplitudes do not need it).
     stats : SolverStats
     status : str
         "ok", "nonfinite", "diverged" or "stalled".
@@ -226,7 +251,7 @@ class SimulationResult:
         backend, rtol, atol, exact_rotation, mount, sample_dt, t_end.
     """
 
-    data: xr.Dataset
+    data: xr.Dataset = _Data()  # type: ignore[assignment]
     stats: SolverStats
     status: str
     message: str
@@ -237,13 +262,21 @@ class SimulationResult:
     options: dict[str, Any]
 
     # ------------------------------------------------------------------ windows
+    def _column(self, name: str) -> np.ndarray:
+        """One variable's samples (NumPy), from the Dataset once built, else the samples."""
+        data = self.__dict__["_data"]
+        if isinstance(data, RunSamples):
+            return data.column(name)
+        return data[name].values
+
     @property
     def t_end(self) -> float:
         """Last sampled time, s."""
-        return float(self.data["t"].values[-1])
+        return float(self._column("t")[-1])
 
-    def _window(self, t0: float, t1: float) -> xr.Dataset:
-        t = self.data["t"].values
+    def _window(self, t0: float, t1: float) -> slice:
+        """The samples in [t0, t1] (s) as one slice of the sample index."""
+        t = self._column("t")
         if not (t1 > t0):
             raise ValueError(f"window [{t0}, {t1}] s: need t1 > t0")
         if t0 < t[0] - 1e-12 or t1 > t[-1] + 1e-9:
@@ -256,14 +289,15 @@ class SimulationResult:
         i1 = int(np.searchsorted(t, t1 + 1e-12, side="right"))  # past the last t <= t1 + ...
         if i1 - i0 < 3:
             raise ValueError(f"window [{t0}, {t1}] s holds fewer than 3 samples")
-        return self.data.isel(t=slice(i0, i1))
+        return slice(i0, i1)
 
     def mean_speeds(self, t0: float, t1: float) -> np.ndarray:
         """Mean rotor speeds [EB1, EB2] over [t0, t1] (rad/s; trapezoidal mean of dphi)."""
         w = self._window(t0, t1)
-        t = w["t"].values
+        t = self._column("t")[w]
         return np.array(
-            [float(np.trapezoid(w[v].values, t) / (t[-1] - t[0])) for v in ("dphi1", "dphi2")]
+            [float(np.trapezoid(self._column(v)[w], t) / (t[-1] - t[0]))
+             for v in ("dphi1", "dphi2")]
         )
 
     def lock(
@@ -272,7 +306,8 @@ class SimulationResult:
     ) -> LockResult:
         """Lock detection on theta = n phi1 - phi2 over [t0, t1] (criterion: LockResult)."""
         w = self._window(t0, t1)
-        t, th = _period_mean(w["t"].values, w["theta"].values, w["dphi1"].values)
+        t, th = _period_mean(self._column("t")[w], self._column("theta")[w],
+                             self._column("dphi1")[w])
         drift, swing = _linear_fit(t, th)
         if swing >= swing_tol or abs(drift) >= max(slip_tol, drift_tol):
             state = "drifting"
@@ -301,15 +336,17 @@ class SimulationResult:
     def amplitudes(self, t0: float, t1: float) -> SimulatedAmplitudes:
         """Largest |x|, |y|, |psi| of both bodies over [t0, t1] (Section 4.2)."""
         w = self._window(t0, t1)
-        vals = [float(np.max(np.abs(w[v].values))) for v in ("x1", "y1", "psi1", "x2", "y2",
-                                                             "psi2")]
+        vals = [float(np.max(np.abs(self._column(v)[w]))) for v in ("x1", "y1", "psi1", "x2",
+                                                                    "y2", "psi2")]
         return SimulatedAmplitudes(*vals, float(t0), float(t1))
 
     def trajectory(self, body: int, t0: float, t1: float) -> xr.Dataset:
         """Centroid path (x, y) of body 1 (VB) or 2 (IB) over [t0, t1] (Fig. 8d-e, 9d-e)."""
         if body not in (1, 2):
             raise ValueError(f"body = {body!r}: expected 1 (VB) or 2 (IB)")
-        w = self._window(t0, t1)
+        import xarray as xr
+
+        w = self.data.isel(t=self._window(t0, t1))
         return xr.Dataset({"x": w[f"x{body}"], "y": w[f"y{body}"]})
 
     def windows(self) -> tuple[tuple[float, float], tuple[float, float]]:
@@ -339,7 +376,7 @@ class SimulationResult:
         w = self._window(t0, t1)
         mins, swings, hunting = [], [], []
         for v in ("dphi1", "dphi2"):
-            x = w[v].values
+            x = self._column(v)[w]
             mean = float(np.mean(x))
             mins.append(float(np.min(x)))
             swings.append(float(np.max(x) - np.min(x)))
@@ -472,6 +509,8 @@ class SimulationResult:
     @classmethod
     def from_netcdf(cls, path: str | Path) -> SimulationResult:
         """Read a result written by :meth:`to_netcdf`."""
+        import xarray as xr
+
         with xr.open_dataset(path, engine="h5netcdf") as f:
             ds = f.load()
         a = dict(ds.attrs)
