@@ -29,9 +29,10 @@ except SystemExit as exc:
 """
 
 
-def _heavy_after(body: str) -> set[str]:
+def _heavy_after(body: str, also: tuple[str, ...] = ()) -> set[str]:
+    """The modules of HEAVY (and ``also``) that ``body`` imports in a fresh interpreter."""
     code = _PROBE.format(body=body, heavy=HEAVY + ("dask.array", "scipy.optimize",
-                                                   "scipy.spatial", "scipy.integrate"))
+                                                   "scipy.spatial", "scipy.integrate", *also))
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     return set(json.loads(out.stdout.strip().splitlines()[-1]))
@@ -63,14 +64,15 @@ def test_closed_form_commands_and_help_load_nothing_heavy(args):
 
 def test_simulate_command_loads_the_simulator_only():
     got = _heavy_after(_CLI.format(args=["simulate", "--preset", "fig8", "--t-end", "0.05",
-                                         "--json"]))
+                                         "--json"]), also=("rich",))
     assert "numba" in got  # the compiled stepper (Numba itself imports scipy and its BLAS)
     # the motors' operating points use vibrosync's own brentq, not scipy.optimize; the
     # digest reads the NumPy samples, so the Dataset (xarray, pandas) is never built; no
-    # plotting, no distributed computing, no web app
+    # progress bar (Rich) when stderr is not a terminal; no plotting, no distributed
+    # computing, no web app
     assert not got & {"scipy.optimize", "scipy.spatial", "scipy.integrate", "xarray",
-                      "pandas", "matplotlib", "dask", "distributed", "panel", "bokeh", "zarr",
-                      "sympy"}
+                      "pandas", "rich", "matplotlib", "dask", "distributed", "panel", "bokeh",
+                      "zarr", "sympy"}
 
 
 def test_simulate_command_with_d_q_motors_loads_no_root_finder_of_scipy():

@@ -11,6 +11,7 @@
 from __future__ import annotations
 
 import os
+import sys
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
@@ -81,8 +82,13 @@ def progress_bar(
     """A Rich progress bar on stderr (never stdout, so ``--json`` stays clean); yields
     ``update(done)``.  With ``unit`` it shows done/total, the rate and the time left.
 
-    Shown when stderr is a terminal, or when ``VIBROSYNC_PROGRESS=1``.
+    Shown when stderr is a terminal, or when ``VIBROSYNC_PROGRESS=1``; otherwise Rich is
+    not even imported (a few tens of ms of a command's start-up).
     """
+    forced = bool(os.environ.get("VIBROSYNC_PROGRESS"))
+    if not forced and not _may_be_terminal():
+        yield lambda done: None
+        return
     from rich.console import Console
     from rich.progress import (
         BarColumn,
@@ -100,7 +106,6 @@ def progress_bar(
             speed = task.finished_speed or task.speed
             return Text(f"{speed:.3g} {unit}/s" if speed else f"- {unit}/s")
 
-    forced = bool(os.environ.get("VIBROSYNC_PROGRESS"))
     console = Console(stderr=True, force_terminal=True if forced else None)
     columns: list[Any] = [TextColumn("{task.description}"), BarColumn()]
     if unit is not None:
@@ -116,6 +121,17 @@ def progress_bar(
     ) as progress:
         task = progress.add_task(description, total=total)
         yield lambda done: progress.update(task, completed=done)
+
+
+def _may_be_terminal() -> bool:
+    """False only where Rich's ``Console(stderr=True).is_terminal`` is False too: stderr is
+    not a terminal and neither ``TTY_COMPATIBLE=1`` nor ``FORCE_COLOR`` says otherwise."""
+    if os.environ.get("TTY_COMPATIBLE") == "1" or os.environ.get("FORCE_COLOR"):
+        return True
+    try:
+        return bool(sys.stderr.isatty())
+    except (AttributeError, ValueError):  # no stream, or a closed one
+        return False
 
 
 @contextmanager
