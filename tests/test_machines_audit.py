@@ -112,7 +112,10 @@ def _table(text):
     """{quantity: (value, unit)} of a printed (quantity, value, unit) table."""
     out = {}
     for line in text.splitlines():
-        cells = [c.strip() for c in line.strip("│ ").split("│")]
+        line = line.strip()
+        if not (line.startswith("│") and line.endswith("│")):
+            continue
+        cells = [c.strip() for c in line[1:-1].split("│")]
         if len(cells) == 3 and cells[0]:
             out[cells[0]] = (cells[1], cells[2])
     return out
@@ -137,3 +140,36 @@ def test_simulate_machine_table_gives_every_number_its_unit(cli):
     data = json.loads(cli(*args, "--json").stdout)
     assert float(rows["screen: stroke"][0]) == pytest.approx(
         data["paths"]["screen"]["stroke"], rel=1e-5)  # the table's 6 digits
+
+
+def _wide(*args):
+    from typer.testing import CliRunner
+
+    from vibrosync.cli import app
+
+    res = CliRunner().invoke(app, [str(a) for a in args], env={"COLUMNS": "200"})
+    assert res.exit_code == 0, res.output + res.stderr
+    return _table(res.stdout)
+
+
+def test_modes_table_gives_one_row_per_mode_with_its_shape(cli):
+    import math
+
+    rows = _wide("modes", "--machine", EXAMPLES / "linear-screen.toml")
+    data = json.loads(cli("modes", "--machine", EXAMPLES / "linear-screen.toml",
+                          "--json").stdout)
+    assert rows["coordinates"][0] == "screen.x, screen.y, screen.psi"
+    for k, w in enumerate(data["frequencies"]):
+        assert float(rows[f"mode {k + 1}: frequency"][0]) == pytest.approx(w / (2 * math.pi),
+                                                                           rel=1e-5)  # Hz
+        shape = [float(v) for v in rows[f"mode {k + 1}: shape"][0].split(",")]
+        assert shape == pytest.approx(data["shapes"][k], rel=1e-5, abs=1e-12)
+        assert rows[f"mode {k + 1}: shape"][1] == "m, m, rad"
+
+
+def test_simulate_table_names_a_lock_across_harmonics_by_its_theta():
+    # two-to-one: theta = 2 phi_slow - phi_fast (PhaseLock weights (-1, 2)), not the
+    # difference fast - slow
+    rows = _wide("simulate", "--machine", EXAMPLES / "two-to-one.toml", "--t-end", "2")
+    assert rows["2 phi_slow - 1 phi_fast: phase difference"][1] == "rad"
+    assert "fast - slow: phase difference" not in rows

@@ -34,7 +34,7 @@ from typing import Annotated, Any
 import typer
 
 from vibrosync.cli.inputs import given_option
-from vibrosync.cli.output import emit, fmt, print_json, print_table
+from vibrosync.cli.output import fmt, print_json, print_table
 from vibrosync.errors import CliError
 
 __all__ = ["MachineOpt", "modes", "response", "sync", "simulate", "lock_range", "sweep_base",
@@ -72,15 +72,28 @@ def _load(path: Path) -> Any:
 def modes(path: Path, config: Any, sets: Any, as_json: bool) -> None:
     """``modes --machine``."""
     refuse_parameter_options(config, sets)
+    import numpy as np
+
     from vibrosync.machines import modes as machine_modes
 
     m = _load(path)
     res = machine_modes(m)
     data = {"coordinates": list(res.coordinates), "frequencies": res.frequencies,
             "frequencies_hz": res.frequencies_hz, "shapes": res.shapes.T}
-    units = {"coordinates": "", "frequencies": "rad/s", "frequencies_hz": "Hz",
-             "shapes": "m or rad (one row per mode, largest component 1)"}
-    emit(f"natural frequencies of {m.name}", data, units, as_json)
+    if as_json:
+        print_json(data)
+        return
+    # one mode a row (its shape's components in the coordinates' order and units)
+    shape_unit = ", ".join("rad" if c.endswith((".psi", ".phi")) else "m"
+                           for c in res.coordinates)
+    rows: list[tuple[str, Any, str]] = [("coordinates", ", ".join(res.coordinates), "")]
+    for k, (w, f, shape) in enumerate(zip(res.frequencies, res.frequencies_hz, res.shapes.T,
+                                          strict=True)):
+        shape = np.where(np.abs(shape) < 1e-12, 0.0, shape)  # round-off shown as 0
+        rows += [(f"mode {k + 1}: frequency", w, "rad/s"), (f"mode {k + 1}: frequency", f, "Hz"),
+                 (f"mode {k + 1}: shape", shape, shape_unit)]
+    print_table(f"natural frequencies and mode shapes of {m.name} (largest shape component 1)",
+                rows)
 
 
 def _operating_phases(m: Any) -> tuple[Any, dict[str, Any]]:
@@ -272,6 +285,15 @@ def _paper_rows(summary: dict[str, Any], units: dict[str, str]) -> list[tuple[st
             if k not in ("motors", "warnings")]
 
 
+def _lock_label(lock: dict[str, Any]) -> str:
+    """``EXC - REF`` within a harmonic group; ``b phi_REF - a phi_EXC`` across groups
+    (:class:`vibrosync.machines.results.PhaseLock`: weights (-a, b))."""
+    w_exc, w_ref = lock.get("weights", (1, -1))
+    if (w_exc, w_ref) == (1, -1):
+        return f"{lock['exciter']} - {lock['reference']}"
+    return f"{w_ref} phi_{lock['reference']} - {-w_exc} phi_{lock['exciter']}"
+
+
 def _machine_rows(summary: dict[str, Any]) -> list[tuple[str, Any, str]]:
     """A machine run's digest (:meth:`vibrosync.machines.MachineSimulation.summary`) as
     (quantity, value, unit) rows: one number a row, each with its unit."""
@@ -291,7 +313,7 @@ def _machine_rows(summary: dict[str, Any]) -> list[tuple[str, Any, str]]:
     rows += [(f"{k}: mean speed", v, "rad/s") for k, v in summary.get("mean_speeds", {}).items()]
     lock_units = PhaseLock.units()
     for lock in summary.get("phase_differences", []):
-        label = f"{lock['exciter']} - {lock['reference']}"
+        label = _lock_label(lock)
         rows += [(f"{label}: phase difference", lock["mean"], lock_units["mean"]),
                  (f"{label}: drift", lock["drift"], lock_units["drift"]),
                  (f"{label}: locked", lock["locked"], "")]
