@@ -173,3 +173,20 @@ def test_simulate_table_names_a_lock_across_harmonics_by_its_theta():
     rows = _wide("simulate", "--machine", EXAMPLES / "two-to-one.toml", "--t-end", "2")
     assert rows["2 phi_slow - 1 phi_fast: phase difference"][1] == "rad"
     assert "fast - slow: phase difference" not in rows
+
+
+def test_response_says_when_the_phase_between_harmonics_is_a_choice(cli):
+    # Exciters at 1x and 2x: first-order synchronization sets no phase between them, and
+    # the path at phases 0 is one of many (the stroke changes with the phase of the fast
+    # exciter: checked here by moving it); the warning says so.  One harmonic: no warning.
+    from vibrosync.machines import load_machine
+
+    m = load_machine(EXAMPLES / "two-to-one.toml")
+    strokes = {response(m, (0.0, a)).point("box").stroke for a in (0.0, 1.0, 2.0)}
+    assert max(strokes) > 1.05 * min(strokes)
+    d = json.loads(cli("response", "--machine", EXAMPLES / "two-to-one.toml",
+                       "--json").stdout)
+    assert any("harmonics 1, 2" in w and "taken 0" in w for w in d["warnings"])
+    d = json.loads(cli("response", "--machine", EXAMPLES / "linear-screen.toml",
+                       "--json").stdout)
+    assert d["warnings"] == []

@@ -130,7 +130,7 @@ def response(path: Path, config: Any, sets: Any, as_json: bool) -> None:
     for s, d in data["supports"].items():
         rows += [(f"{s}: static force", d["static"], "N, N, N*m"),
                  (f"{s}: dynamic peak", d["dynamic_peak"], "N")]
-    print_table(f"steady-state response of {m.name} at its synchronous phases", rows)
+    print_table(f"steady-state response of {m.name} at its operating phases", rows)
     for n in extra["notes"]:
         typer.echo(f"warning: {n}", err=True)
 

@@ -358,9 +358,17 @@ def operating_phases(machine: Machine, analyses: tuple[SyncAnalysis, ...] | None
     """The phases alpha_i of the machine's operating state: each group's first stable
     synchronous state (:func:`synchronization`, or ``analyses`` of it), 0 for an exciter
     alone at its harmonic and for a group without a stable state (with a note saying so).
-    The phases ``response --machine`` shows the response at."""
+    Between harmonics first-order synchronization sets no phase: each harmonic's first
+    exciter is at 0, and a note says that the path (its stroke, shape and peak
+    acceleration) depends on that choice.  The phases ``response --machine`` shows the
+    response at."""
     phases = np.zeros(len(machine.exciters))
     notes = []
+    harmonics = sorted({e.harmonic for e in machine.exciters})
+    if len(harmonics) > 1:
+        notes.append(f"exciters at harmonics {', '.join(map(str, harmonics))}: their relative "
+                     "phase is not set at first order and is taken 0 here (the path's stroke "
+                     "and shape depend on it; sync --machine gives the locked theta)")
     for sa in synchronization(machine) if analyses is None else analyses:
         idx = [machine.exciter_index(n) for n in sa.exciters]
         if sa.stable_states:
