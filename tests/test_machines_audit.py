@@ -190,3 +190,19 @@ def test_response_says_when_the_phase_between_harmonics_is_a_choice(cli):
     d = json.loads(cli("response", "--machine", EXAMPLES / "linear-screen.toml",
                        "--json").stdout)
     assert d["warnings"] == []
+
+
+def test_static_support_forces_are_the_lever_rule_with_no_round_off_residue():
+    # two-to-one: 75 kg (box and eccentrics) on springs at x = -+0.8 m, the centre of mass
+    # at x_c = (10 (-0.5) + 5 (0.5)) / 75 = -1/30 m: the lever rule gives W/2 (1 -+ x_c/0.8)
+    # down into the ground; nothing horizontal, shown as exactly 0 (it was 6.4e-16 N).
+    from vibrosync.machines import load_machine
+
+    m = load_machine(EXAMPLES / "two-to-one.toml")
+    W, xc = 75.0 * m.g, -1.0 / 30.0
+    left, right = response(m).support_forces()
+    assert left.static[1] == pytest.approx(-W / 2 * (1 - xc / 0.8), rel=1e-12)
+    assert right.static[1] == pytest.approx(-W / 2 * (1 + xc / 0.8), rel=1e-12)
+    for f in (left, right):
+        assert f.static[0] == 0.0 and f.static[2] == 0.0
+        assert str(f.static[0]) == "0.0"  # not -0.0

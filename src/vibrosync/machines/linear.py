@@ -331,12 +331,14 @@ class Response(ResultMixin):
         m = self.machine
         lm = linear_model(m)
         static = _static_displacement(m, lm)
+        weight = m.g * sum(t.mass for t in m.totals())
         out = []
         for s in m.supports:
             D, R = _support_operator(m, s)
             Ks, Cs = s.stiffness_matrix(), s.damping_matrix()
             f0 = Ks @ (D @ static)
-            st = (float(f0[0]), float(f0[1]), float(s.kpsi * (R @ static)[0]))
+            st = _clean((float(f0[0]), float(f0[1]), float(s.kpsi * (R @ static)[0])),
+                        weight)
             amps = []
             for h in self.harmonics:
                 d = D @ h.amplitudes
@@ -347,6 +349,12 @@ class Response(ResultMixin):
             peak, mpeak = _peaks(amps, [h.harmonic for h in self.harmonics])
             out.append(SupportForce(s.name, s.other, st, peak, mpeak, tuple(amps)))
         return tuple(out)
+
+
+def _clean(values: tuple[float, ...], scale: float) -> tuple[float, ...]:
+    """Round-off of the static solve (below 1e-12 of the machine's weight, N or N*m) as
+    0, and no -0.0: a support carrying no horizontal load shows 0."""
+    return tuple(0.0 if abs(v) <= 1e-12 * scale else v for v in values)
 
 
 def _peaks(amps: list[np.ndarray], ns: list[int]) -> tuple[float, float]:
