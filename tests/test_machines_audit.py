@@ -206,3 +206,49 @@ def test_static_support_forces_are_the_lever_rule_with_no_round_off_residue():
     for f in (left, right):
         assert f.static[0] == 0.0 and f.static[2] == 0.0
         assert str(f.static[0]) == "0.0"  # not -0.0
+
+
+@pytest.mark.slow
+def test_capture_torque_bounds_the_simulated_lock_of_the_linear_screen():
+    # The capture range of Blekhman's first-order theory (machines.sync: the largest net
+    # motor-torque difference T2 - T1 the state survives) against simulation.  Detune
+    # motor 2's supply frequency until its motors' steady difference, at the common speed
+    # where both carry the base speed's load (from their own Kloss curves, no
+    # simulation), is a fraction of the capture range's edge: at 0.9 of either edge the
+    # run locks, at 1.2 it slips.  The first-order theory drops the rotors' speed ripple
+    # and higher orders of the body motion: the simulated edges lie 5-10 % beyond it
+    # (measured: -24.4 and +26.3 N*m against -22.3 and +24.0 at the run's speed).
+    import numpy as np
+    from scipy.optimize import brentq
+
+    from vibrosync.machines import load_machine, simulate_machine, synchronization
+    from vibrosync.machines.motors import sized_motors
+
+    m = load_machine(EXAMPLES / "linear-screen.toml")
+    path = "exciter.motor-2.motor.f_supply"
+    e1, e2 = m.exciters
+    mot1, mot2 = sized_motors(m)
+
+    def net(mt, e, w):
+        return mt.torque(w) - e.friction * w
+
+    w0, f0 = m.speed, float(mot2.f_supply)
+    load = net(mot1, e1, w0) + net(mot2, e2, w0)
+    (sa,) = synchronization(m)
+    lo, hi = sa.capture_range
+    assert lo < 0 < hi
+
+    def excess(f2):  # T2 - T1 at the common speed carrying the load
+        mt = sized_motors(m.replace(**{path: f2}))[1]
+        w = brentq(lambda w: net(mot1, e1, w) + net(mt, e2, w) - load, 0.8 * w0, 1.2 * w0)
+        return net(mt, e2, w) - net(mot1, e1, w)
+
+    for frac, locks in ((0.9, True), (1.2, False)):
+        for edge, side in ((lo, (f0 - 1.5, f0)), (hi, (f0, f0 + 1.5))):
+            f2 = brentq(lambda f, t=frac * edge: excess(f) - t, *side)
+            run = simulate_machine(m.replace(**{path: f2}), t_end=10.0)
+            (lock,) = run.phase_locks(6.0, 10.0)
+            assert lock.locked == locks, (frac, edge, f2, lock)
+            if locks:
+                w = run.mean_speeds(6.0, 10.0)
+                assert np.ptp(w) < 1e-3 * w0
