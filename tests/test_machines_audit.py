@@ -252,3 +252,13 @@ def test_capture_torque_bounds_the_simulated_lock_of_the_linear_screen():
             if locks:
                 w = run.mean_speeds(6.0, 10.0)
                 assert np.ptp(w) < 1e-3 * w0
+
+
+def test_a_duplicate_name_is_one_line_naming_what_holds_it():
+    from vibrosync.errors import ParameterError
+    from vibrosync.machines import Exciter
+
+    ex = Exciter("e", "box", at=(0.0, 0.0), mass=1.0, radius=0.05)
+    with pytest.raises(ParameterError, match="already used by an exciter") as err:
+        Machine((Body("box", 1.0, 1.0),), (), (ex, ex))
+    assert "\n" not in str(err.value)

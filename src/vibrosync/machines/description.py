@@ -118,6 +118,10 @@ def _point(where: str, name: str, value: Any) -> tuple[float, float]:
             _number(where, f"{name}[1]", items[1], "m", "any"))
 
 
+def _article(word: str) -> str:
+    return "an" if word[:1] in "aeiou" else "a"
+
+
 def _check_name(kind: str, value: Any) -> None:
     if not isinstance(value, str) or not _NAME.match(value) or value == GROUND:
         raise ParameterError(
@@ -319,7 +323,7 @@ class Machine:
             for it in items:
                 if it.name in names:
                     _fail(f"{kind} {it.name!r}", "name", it.name,
-                          f"already used by a {names[it.name]}", "-")
+                          f"already used by {_article(names[it.name])} {names[it.name]}", "-")
                 names[it.name] = kind
         bodies = {b.name for b in self.bodies}
         for s in self.supports:
