@@ -262,3 +262,35 @@ def test_a_duplicate_name_is_one_line_naming_what_holds_it():
     with pytest.raises(ParameterError, match="already used by an exciter") as err:
         Machine((Body("box", 1.0, 1.0),), (), (ex, ex))
     assert "\n" not in str(err.value)
+
+
+def test_response_point_of_the_rocking_co_rotating_pair(cli):
+    # co-rotating-pair: anti-phase, the forces cancel and leave the couple C = 2 l m r W^2
+    # (l = 0.5 m).  The box rocks by Psi = C / (J_O W^2 (1 - (w_psi/W)^2)) (one degree of
+    # freedom, its rocking mode w_psi from modes --machine), so a point at distance rho
+    # from the centre of mass moves 2 Psi rho peak to peak while the centre stays (almost)
+    # still.  Tolerance 1 %: the springs below the centre of mass couple a little sway in
+    # (the centre's own stroke is 0.5 % of the corner's).
+    import math
+
+    path = EXAMPLES / "co-rotating-pair.toml"
+    res = cli("response", "--machine", path, "--point", "corner=box:1.2,-0.5", "--point",
+              "feed=box:-1.2,0.3", "--json")
+    assert res.exit_code == 0, res.output + res.stderr
+    pts = json.loads(res.stdout)["points"]
+    modes = json.loads(cli("modes", "--machine", path, "--json").stdout)
+    from vibrosync.machines import load_machine
+
+    m = load_machine(path)
+    (tot,) = m.totals()
+    W, mr = m.speed, m.exciters[0].static_moment
+    w_psi = max(modes["frequencies"])  # the rocking mode (shape: psi component 1)
+    psi = 2 * 0.5 * mr / (tot.inertia * (1 - (w_psi / W) ** 2))
+    for label, (x, y) in (("corner", (1.2, -0.5)), ("feed", (-1.2, 0.3))):
+        assert pts[label]["point"] == [x, y]
+        assert pts[label]["stroke"] == pytest.approx(2 * psi * math.hypot(x, y), rel=0.01)
+    assert pts["box"]["stroke"] < 0.01 * pts["corner"]["stroke"]
+    bad = cli("response", "--machine", path, "--point", "p=deck:0,0")
+    assert bad.exit_code == 2 and "no such body" in bad.stderr
+    bad = cli("sync", "--machine", path, "--point", "p=box:0,0")
+    assert bad.exit_code == 2 and "--point" in bad.stderr

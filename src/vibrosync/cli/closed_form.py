@@ -75,9 +75,11 @@ def _closed_form_command(
         convention: ConventionOpt = ConventionChoice.consistent,
         as_json: JsonOpt = False,
         machine: machine_cmd.MachineOpt = None,
+        point: machine_cmd.PointOpt = None,
     ) -> None:
+        machine_cmd.check_points(name, machine, point)
         if machine is not None:  # a described machine (vibrosync.cli.machine_cmd)
-            return getattr(machine_cmd, name)(machine, config, sets, as_json)
+            return getattr(machine_cmd, name)(machine, config, sets, as_json, *point or [])
         params = scalar_params(preset_name, config, sets)
         limits = check_physical(params)
         conv = convention.value

@@ -8,8 +8,9 @@ With ``--machine`` a command analyses the machine described in the file
 * ``modes``: the natural frequencies (rad/s and Hz) and mode shapes of M, K at rest;
 * ``response``: at the first stable synchronous state of each group of exciters of equal
   harmonic (phases 0 where nothing synchronizes): the path of every body's centre of mass
-  (stroke, axis ratio, angle, peak acceleration in g) and every support's static and
-  dynamic force into its body B (the ground);
+  (stroke, axis ratio, angle, peak acceleration in g), of every ``--point
+  LABEL=BODY:X,Y`` (body frame, m), and every support's static and dynamic force into
+  its body B (the ground);
 * ``sync``: every group's synchronous states, stability, capture range and torque; for
   a machine of two exciters at different harmonics (no first-order coupling), the
   numerical averaging instead (:func:`vibrosync.machines.averaging.machine_averaging`:
@@ -37,7 +38,8 @@ from vibrosync.cli.inputs import given_option
 from vibrosync.cli.output import fmt, print_json, print_table
 from vibrosync.errors import CliError
 
-__all__ = ["MachineOpt", "modes", "response", "sync", "simulate", "lock_range", "sweep_base",
+__all__ = ["MachineOpt", "PointOpt", "check_points", "modes", "response", "sync", "simulate",
+           "lock_range", "sweep_base",
            "refuse_parameter_options"]
 
 MachineOpt = Annotated[
@@ -45,6 +47,18 @@ MachineOpt = Annotated[
     typer.Option("--machine", help="Analyse the machine described in this TOML file "
                  "(examples/machines/); --config and --set do not apply."),
 ]
+PointOpt = Annotated[
+    list[str] | None,
+    typer.Option("--point", help="response --machine: also the path of this point and its "
+                 "stroke, LABEL=BODY:X,Y (body frame, m; repeatable)."),
+]
+
+
+def check_points(command: str, machine: Path | None, points: list[str] | None) -> None:
+    """--point is for ``response --machine`` only."""
+    if points and (machine is None or command != "response"):
+        raise CliError("--point names a point of a --machine file for its response "
+                       "(response --machine FILE --point LABEL=BODY:X,Y)")
 
 
 #: Options of the built-in machine that a machine file replaces (parameter, option).
@@ -103,18 +117,27 @@ def _operating_phases(m: Any) -> tuple[Any, dict[str, Any]]:
     return phases, {"notes": list(notes)}
 
 
-def response(path: Path, config: Any, sets: Any, as_json: bool) -> None:
-    """``response --machine``."""
+def response(path: Path, config: Any, sets: Any, as_json: bool, *points: str) -> None:
+    """``response --machine`` (``points``: ``--point LABEL=BODY:X,Y`` texts)."""
     refuse_parameter_options(config, sets)
     from vibrosync.machines import response as machine_response
+    from vibrosync.syntax import parse_point
 
+    named = dict(parse_point(p) for p in points)
     m = _load(path)
+    taken = {b.name for b in m.bodies}
+    for label, (body, _) in named.items():
+        m.body_index(body)
+        if label in taken:
+            raise CliError(f"--point {label}=...: {label!r} is already a body's name")
     phases, extra = _operating_phases(m)
     r = machine_response(m, phases)
+    paths = {b.name: r.point(b.name).to_dict() for b in m.bodies}
+    paths.update({label: r.point(body, at).to_dict() for label, (body, at) in named.items()})
     data: dict[str, Any] = {
         "speed": m.speed,
         "phases": {e.name: float(a) for e, a in zip(m.exciters, phases, strict=True)},
-        "points": {b.name: r.point(b.name).to_dict() for b in m.bodies},
+        "points": paths,
         "supports": {f.support: f.to_dict() for f in r.support_forces()},
     }
     if as_json:
