@@ -294,3 +294,17 @@ def test_response_point_of_the_rocking_co_rotating_pair(cli):
     assert bad.exit_code == 2 and "no such body" in bad.stderr
     bad = cli("sync", "--machine", path, "--point", "p=box:0,0")
     assert bad.exit_code == 2 and "--point" in bad.stderr
+
+
+@pytest.mark.slow
+def test_simulate_warns_when_the_kick_has_not_died_out_in_the_window(cli):
+    # three-exciters: the default pi/2 kick at 20 s excites a slow phase swing of the
+    # balanced state; over 35-40 s (the digest's window) the box still moves 1.2 mm
+    # against 0.01 mm once settled (measured), so the digest's stroke is the transient's.
+    # The run says so; 20 s later the transient is gone and the warning with it.
+    path = EXAMPLES / "three-exciters.toml"
+    d = json.loads(cli("simulate", "--machine", path, "--json").stdout)
+    assert any("box's path has not settled" in w for w in d["warnings"])
+    d = json.loads(cli("simulate", "--machine", path, "--t-end", "60", "--json").stdout)
+    assert not any("not settled" in w for w in d["warnings"])
+    assert d["paths"]["box"]["stroke"] < 1e-4

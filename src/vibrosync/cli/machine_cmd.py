@@ -19,7 +19,8 @@ With ``--machine`` a command analyses the machine described in the file
   (:func:`vibrosync.machines.paper_params`, e.g. ``examples/machines/paper-fig8.toml``)
   prints what ``--preset`` prints (the same digest keys, motors and warnings); any other
   machine prints its digest (:meth:`vibrosync.machines.MachineSimulation.summary`: mean
-  speeds, phase differences, the path of each centre of mass).  ``--kick TIME:DPHI``
+  speeds, phase differences, the path of each centre of mass; a warning where a path
+  still changes over the window).  ``--kick TIME:DPHI``
   kicks the second exciter (the paper's EB2).  The motors are those of the file;
 * ``lock-range``: the locking range of a motor parameter of the file's motors
   (:func:`vibrosync.analysis.machine_locking.machine_lock_range`; ``--param`` fI,
@@ -277,6 +278,7 @@ def simulate(path: Path, config: Any, sets: Any, t_end: float, kick: list[str] |
             if not lock["locked"]:
                 notes.append(f"{lock['exciter']} is not locked to {lock['reference']} over "
                              f"the window (drift {lock['drift']:.3g} rad/s)")
+        notes += _settling_notes(run, summary.get("window"))
         summary["status"] = run.status
         summary["motors"] = [mt.to_dict() for mt in run.motors]
     summary["warnings"] = notes
@@ -293,6 +295,34 @@ def simulate(path: Path, config: Any, sets: Any, t_end: float, kick: list[str] |
     if run.status != "ok":
         typer.echo(f"warning: simulation {run.status}: {run.message}", err=True)
         raise typer.Exit(code=1)
+
+
+#: A body's stroke over the two halves of the digest's window differing by more than this
+#: fraction of the larger, and by more than _SETTLED_FLOOR of the machine's amplitude rule
+#: 2 sum(m r) / sum(M), says that the run has not settled there.
+_SETTLED_TOL = 0.05
+_SETTLED_FLOOR = 0.01
+
+
+def _settling_notes(run: Any, window: Any) -> list[str]:
+    """A warning for each body whose path still changes over the window (a transient,
+    e.g. of the default kick in a lightly damped machine, or a beat): the stroke of each
+    half of the window differs by more than 5 % (and 1 % of the amplitude rule)."""
+    if not window:
+        return []
+    t0, t1 = window
+    tm = 0.5 * (t0 + t1)
+    m = run.machine
+    rule = 2 * sum(e.static_moment for e in m.exciters) / sum(t.mass for t in m.totals())
+    out = []
+    for b in m.bodies:
+        a = run.path_metrics(b.name, None, (t0, tm)).stroke
+        c = run.path_metrics(b.name, None, (tm, t1)).stroke
+        if abs(a - c) > max(_SETTLED_TOL * max(a, c), _SETTLED_FLOOR * rule):
+            out.append(f"{b.name}'s path has not settled over the window {t0:g}-{t1:g} s "
+                       f"(stroke {a:.3g} m in its first half, {c:.3g} m in its second): "
+                       "lengthen --t-end or move the --kick earlier")
+    return out
 
 
 #: Units of the digest rows of a run of a machine not laid out as the paper's.
