@@ -22,6 +22,7 @@ __all__ = [
     "wrap_about",
     "shared_legend",
     "save",
+    "grid_map",
 ]
 
 _PI_TICKS = (0.0, np.pi / 2, np.pi, 3 * np.pi / 2, 2 * np.pi)
@@ -49,6 +50,36 @@ def save(fig: Figure, stem: str | Any, formats: Sequence[str] = ("png", "svg")) 
         )
         out.append(path)
     return out
+
+
+def grid_map(ax: Any, x: np.ndarray, y: np.ndarray, z: np.ndarray, **kwargs: Any) -> Any:
+    """Draw ``z`` (shape ``(len(y), len(x))``) over the grid axes ``x``, ``y`` as
+    ``pcolormesh(x, y, z, shading="nearest", rasterized=True)`` draws it: one cell per
+    value, centred on its grid point, edges half-way between points (and half a step beyond
+    the ends); returns the artist (a colour-mapped ScalarMappable, ``kwargs`` its ``cmap``,
+    ``norm`` etc.).
+
+    Where both axes are evenly spaced the cells are drawn as one image (``imshow``,
+    nearest sampling, the extent of those edges): the same picture, but without a mesh of
+    ``len(x) * len(y)`` quads to colour-map and draw at every save (a 1000 x 1000 map took
+    seconds per file).  Uneven axes fall back to the mesh.
+    """
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    if _even(x) and _even(y):
+        dx, dy = (x[-1] - x[0]) / (x.size - 1), (y[-1] - y[0]) / (y.size - 1)
+        extent = (x[0] - dx / 2, x[-1] + dx / 2, y[0] - dy / 2, y[-1] + dy / 2)
+        return ax.imshow(z, origin="lower", extent=extent, aspect="auto",
+                         interpolation="nearest", rasterized=True, **kwargs)
+    return ax.pcolormesh(x, y, z, shading="nearest", rasterized=True, **kwargs)
+
+
+def _even(a: np.ndarray) -> bool:
+    """True for an increasing 1-D axis of at least two evenly spaced values."""
+    if a.ndim != 1 or a.size < 2:
+        return False
+    d = np.diff(a)
+    return bool(d[0] > 0 and np.all(np.abs(d - d[0]) <= 1e-9 * abs(d[0])))
 
 
 def axes_grid(

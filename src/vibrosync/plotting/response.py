@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 from matplotlib import colors
 
-from vibrosync.plotting.common import axes_grid
+from vibrosync.plotting.common import axes_grid, grid_map
 from vibrosync.plotting.style import CONVENTION_STYLES, a21_color
 
 __all__ = [
@@ -75,10 +75,7 @@ def fig2_absorption_map(
             ax = axes[i, j]
             z = np.asarray(zeta[conv][a21], dtype=float)
             z = np.where(np.isfinite(z) & (z > 0), z, np.nan)
-            mesh = ax.pcolormesh(
-                wm, np.asarray(ky1) / ky_scale, z, norm=norm, cmap="inferno",
-                shading="auto", rasterized=True,
-            )
+            mesh = grid_map(ax, wm, np.asarray(ky1) / ky_scale, z, norm=norm, cmap="inferno")
             out["meshes"].append(mesh)
             if contours:
                 with np.errstate(invalid="ignore"):

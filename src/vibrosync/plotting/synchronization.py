@@ -15,7 +15,13 @@ import numpy as np
 from matplotlib import colors
 from matplotlib.lines import Line2D
 
-from vibrosync.plotting.common import axes_grid, break_jumps, pi_axis, shared_legend
+from vibrosync.plotting.common import (
+    axes_grid,
+    break_jumps,
+    grid_map,
+    pi_axis,
+    shared_legend,
+)
 
 __all__ = ["fig6_h1_sign", "fig7_stable_phase", "fig7_theory_vs_averaging"]
 
@@ -55,8 +61,7 @@ def fig6_h1_sign(
             ax = axes[i, j]
             s = np.sign(np.asarray(h1[conv][m2], dtype=float))
             s = np.where(np.isfinite(s), s, 0.0)
-            mesh = ax.pcolormesh(k1, k2, s, cmap=cmap, norm=norm, shading="auto",
-                                 rasterized=True)
+            mesh = grid_map(ax, k1, k2, s, cmap=cmap, norm=norm)
             out["meshes"].append(mesh)
             if claim_kpsi1 is not None:
                 out["lines"].append(
