@@ -21,7 +21,7 @@ import numpy as np
 from vibrosync._json import ResultMixin, quantity
 from vibrosync.errors import ResonanceWarning
 from vibrosync.theory.conventions import ConventionLike, get_convention
-from vibrosync.theory.factors import _coefficients, _eta, _factors, poles
+from vibrosync.theory.factors import _coefficients, _eta, _factors, _full, poles
 from vibrosync.theory.modal import chain
 from vibrosync.theory.params import Params
 
@@ -29,6 +29,7 @@ __all__ = [
     "peak_amplitude",
     "Amplitudes",
     "amplitudes",
+    "absorption_coefficient",
     "amplitude_curve",
     "resonance_distance",
     "resonance_warnings",
@@ -222,12 +223,8 @@ def amplitudes(
     the poles by design (their values there are +inf).  :func:`damped_amplitudes` gives
     the finite damped values.
     """
-    get_convention(convention)
-    if warn:
-        for message in resonance_warnings(params):
-            warnings.warn(message, ResonanceWarning, stacklevel=2)
+    theta, (ay1, by1, ay2, by2), Y1, Y2, zeta = _y_peaks(params, convention, phases, warn)
     n = params.n
-    ay1, by1, ay2, by2 = _coefficients(params, "y", convention)
     same = all(
         np.array_equal(getattr(params, f"kx{j}"), getattr(params, f"ky{j}")) for j in (1, 2)
     )
@@ -235,6 +232,28 @@ def amplitudes(
         ax1, bx1, ax2, bx2 = ay1, by1, ay2, by2
     else:
         ax1, bx1, ax2, bx2 = _coefficients(params, "x", convention)
+    shape = params.shape
+    b = lambda a: _full(a, shape)  # noqa: E731  (arrays computed here: no second copy)
+    return Amplitudes(
+        Y1=b(Y1),
+        Y2=b(Y2),
+        X1=b(peak_amplitude(ax1, bx1, n, "sin", theta)),
+        X2=b(peak_amplitude(ax2, bx2, n, "sin", theta)),
+        zeta=b(zeta),
+        omega=np.broadcast_to(np.asarray(params.wm, dtype=float), shape).copy(),
+    )
+
+
+def _y_peaks(
+    params: Params, convention: ConventionLike, phases: tuple[float, float], warn: bool
+) -> tuple[float, tuple[np.ndarray, ...], np.ndarray, np.ndarray, np.ndarray]:
+    """(theta, y coefficients, Y1, Y2, zeta) of :func:`amplitudes` (Eq. 10, 15)."""
+    get_convention(convention)
+    if warn:
+        for message in resonance_warnings(params):
+            warnings.warn(message, ResonanceWarning, stacklevel=3)
+    n = params.n
+    coeffs = ay1, by1, ay2, by2 = _coefficients(params, "y", convention)
     theta = n * float(phases[0]) - float(phases[1])
     Y1 = peak_amplitude(ay1, by1, n, "cos", theta)
     Y2 = peak_amplitude(ay2, by2, n, "cos", theta)
@@ -243,16 +262,24 @@ def amplitudes(
     if np.any(fix):  # at a pole: the finite limit (computed only where needed)
         limit = _zeta_limit(params, convention, theta)
         zeta = np.where(fix, np.broadcast_to(limit, zeta.shape), zeta)
-    shape = params.shape
-    b = lambda a: np.broadcast_to(a, shape).copy()  # noqa: E731
-    return Amplitudes(
-        Y1=b(Y1),
-        Y2=b(Y2),
-        X1=b(peak_amplitude(ax1, bx1, n, "sin", theta)),
-        X2=b(peak_amplitude(ax2, bx2, n, "sin", theta)),
-        zeta=b(zeta),
-        omega=b(np.asarray(params.wm, dtype=float)),
-    )
+    return theta, coeffs, Y1, Y2, zeta
+
+
+def absorption_coefficient(
+    params: Params,
+    *,
+    convention: ConventionLike = "consistent",
+    phases: tuple[float, float] = (0.0, 0.0),
+    warn: bool = True,
+) -> np.ndarray:
+    """The vibration absorption coefficient zeta = Y1/Y2 (Eq. 15) alone [1].
+
+    The same array as ``amplitudes(params, ...).zeta`` (values and shape
+    ``params.shape``), without the x peaks X1, X2 that a zeta map does not need (Fig. 2:
+    1e6 points per panel).  Arguments and warnings as :func:`amplitudes`.
+    """
+    zeta = _y_peaks(params, convention, phases, warn)[4]
+    return _full(zeta, params.shape)
 
 
 def resonance_distance(params: Params) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

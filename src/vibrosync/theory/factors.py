@@ -114,7 +114,7 @@ def amplification(
     N11, N21, D1 = _factors(ch, eta, wm)
     N1n, N2n, Dn = _factors(ch, eta, n * wm)
     shape = np.broadcast_shapes(D1.shape, Dn.shape, np.shape(eta))
-    b = lambda a: np.broadcast_to(a, shape).copy()  # noqa: E731
+    b = lambda a: _full(a, shape)  # noqa: E731
     return Amplification(
         mu11=b(_ratio(N11, D1)),
         mu21=b(_ratio(N21, D1)),
@@ -122,8 +122,19 @@ def amplification(
         mu22=b(_ratio(N2n, Dn) / n**2),
         D1=b(D1),
         Dn=b(Dn),
-        eta=b(eta),
+        eta=np.broadcast_to(eta, shape).copy(),  # may be the parameter set's own array
     )
+
+
+def _full(a: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    """``a`` as an array of its own of ``shape``: ``a`` itself when it is one already (an
+    array computed by the caller, full size), else a copy of its broadcast.
+
+    Only for arrays the caller has just computed; an array that may belong to someone
+    else (a parameter field) must be copied."""
+    if isinstance(a, np.ndarray) and a.shape == shape and a.flags.owndata:
+        return a
+    return np.broadcast_to(a, shape).copy()
 
 
 # --------------------------------------------------------------------------- coefficients

@@ -26,6 +26,7 @@ from vibrosync._json import ResultMixin, quantity
 from vibrosync.theory.amplitudes import (
     RESONANCE_RTOL,
     Amplitudes,
+    absorption_coefficient,
     amplitude_curve,
     amplitudes,
     peak_amplitude,
@@ -46,6 +47,7 @@ __all__ = [
     "steady_state",
     "Amplitudes",
     "amplitudes",
+    "absorption_coefficient",
     "damped_amplitudes",
     "resonance_distance",
     "resonance_warnings",

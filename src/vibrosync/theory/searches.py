@@ -32,7 +32,7 @@ from vibrosync._json import ResultMixin, quantity
 from vibrosync.theory.conventions import ConventionLike
 from vibrosync.theory.params import Params
 from vibrosync.theory.response import amplitudes, steady_state
-from vibrosync.theory.synchronization import sync_coefficients
+from vibrosync.theory.synchronization import stability_coefficient
 
 __all__ = [
     "absorption_crests",
@@ -111,7 +111,7 @@ def h1_negative_threshold(params: Params, kpsi1: np.ndarray, kpsi2: np.ndarray, 
     ``kpsi1`` (N*m/rad); the other parameters from the scalar set ``params``."""
     k1 = np.asarray(kpsi1, dtype=float)
     q = params.grid(kpsi2=np.asarray(kpsi2, dtype=float), kpsi1=k1)
-    h = np.asarray(sync_coefficients(q, convention=convention).H1, dtype=float)
+    h = np.asarray(stability_coefficient(q, convention=convention), dtype=float)
     pos = np.nonzero(np.any(h > 0, axis=0))[0]
     if not pos.size:
         return H1Threshold(threshold=float(k1[0]), last_positive=None)

@@ -52,9 +52,9 @@ import numpy as np
 from vibrosync._json import ResultMixin, quantity
 from vibrosync._numeric import TWO_PI
 from vibrosync.errors import ResonanceWarning, SingularWarning
-from vibrosync.theory.conventions import ConventionLike, get_convention
+from vibrosync.theory.conventions import Convention, ConventionLike, get_convention
 from vibrosync.theory.damped import frf
-from vibrosync.theory.factors import _factors, _ratio, amplification
+from vibrosync.theory.factors import _factors, _full, _ratio, amplification
 from vibrosync.theory.geometry import shaft_positions
 from vibrosync.theory.modal import chain
 from vibrosync.theory.params import ParameterError, Params
@@ -62,6 +62,7 @@ from vibrosync.theory.params import ParameterError, Params
 __all__ = [
     "SyncResult",
     "sync_coefficients",
+    "stability_coefficient",
     "synchronous_phase",
     "wrap_angle",
     "VibrationalTorques",
@@ -136,6 +137,40 @@ def _chi(A: np.ndarray, B: np.ndarray, rule: str) -> np.ndarray:
     return chi
 
 
+def _coupling(params: Params, conv: Convention) -> tuple[np.ndarray, ...]:
+    """(mu_x21, mu_psi21, A, B, sqrt(A^2 + B^2), H1, eps): Eq. 10 factors at wm, Eq. 22,
+    Eq. 26 (the one place of these formulas; n = 3 only)."""
+    _check_n(params)
+    mu_x21 = amplification(params, "x", convention=conv).mu21
+    mu_psi21 = amplification(params, "psi", convention=conv).mu21
+    b1 = np.asarray(params.beta1, dtype=float)
+    b2 = np.asarray(params.beta2, dtype=float)
+    rl2 = np.asarray(params.rl, dtype=float) ** 2  # = A22 l^2
+    eps = np.asarray(params.eta1, dtype=float)
+    with np.errstate(invalid="ignore"):  # inf * 0 at an exact psi resonance with rl = 0
+        A = mu_psi21 * rl2 / 4.0 * np.cos(3.0 * b1 - b2) + mu_x21 / 2.0 * np.cos(2.0 * b1)
+        B = -(mu_psi21 * rl2 / 4.0 * np.sin(3.0 * b1 - b2) + mu_x21 / 2.0 * np.sin(2.0 * b1))
+        R = np.hypot(A, B)
+        H1 = eps**2 * mu_psi21 * rl2 * R
+    return mu_x21, mu_psi21, A, B, R, H1, eps
+
+
+def stability_coefficient(
+    params: Params, *, convention: ConventionLike = "consistent"
+) -> np.ndarray:
+    """The stability coefficient H1 = eps^2 mu_psi21 rl^2 sqrt(A^2 + B^2) (Eq. 26) alone [1].
+
+    The same array as ``sync_coefficients(params, convention=...).H1`` (values and shape),
+    without chi, the zeros and the capture torque (the sign of H1 over a 1000 x 1000
+    plane, Fig. 6, needs nothing else) and without the warnings of a singular scalar set.
+    n = 3 only.
+    """
+    _mx, _mp, A, _B, _R, H1, _eps = _coupling(params, get_convention(convention))
+    # the shape of every sync_coefficients field: A, H1 and the capture torque's Jo2, wm
+    shape = np.broadcast_shapes(A.shape, H1.shape, np.shape(params.Jo2), np.shape(params.wm))
+    return _full(H1, shape)
+
+
 def sync_coefficients(
     params: Params, *, convention: ConventionLike = "consistent"
 ) -> SyncResult:
@@ -173,19 +208,8 @@ def sync_coefficients(
     the product of EB1's vibration-driven speed ripple and EB2's sensitivity to EB1's
     phase (Eq. 18-19), i.e. the coupling acts through the rotors' speed fluctuations.
     """
-    _check_n(params)
     conv = get_convention(convention)
-    mu_x21 = amplification(params, "x", convention=conv).mu21
-    mu_psi21 = amplification(params, "psi", convention=conv).mu21
-    b1 = np.asarray(params.beta1, dtype=float)
-    b2 = np.asarray(params.beta2, dtype=float)
-    rl2 = np.asarray(params.rl, dtype=float) ** 2  # = A22 l^2
-    eps = np.asarray(params.eta1, dtype=float)
-    with np.errstate(invalid="ignore"):  # inf * 0 at an exact psi resonance with rl = 0
-        A = mu_psi21 * rl2 / 4.0 * np.cos(3.0 * b1 - b2) + mu_x21 / 2.0 * np.cos(2.0 * b1)
-        B = -(mu_psi21 * rl2 / 4.0 * np.sin(3.0 * b1 - b2) + mu_x21 / 2.0 * np.sin(2.0 * b1))
-        R = np.hypot(A, B)
-        H1 = eps**2 * mu_psi21 * rl2 * R
+    mu_x21, mu_psi21, A, B, R, H1, eps = _coupling(params, conv)
     chi = _chi(A, B, conv.chi_rule)
     degenerate = ~(R > 0) | ~np.isfinite(R)
     z0 = wrap_angle(-chi)
@@ -205,14 +229,14 @@ def sync_coefficients(
             warnings.warn(message, category, stacklevel=2)
 
     def b(a: np.ndarray) -> np.ndarray:
-        return np.broadcast_to(a, shape).copy()
+        return _full(a, shape)  # every field is computed here: no copy of a full array
 
     return SyncResult(
         A=b(A),
         B=b(B),
         chi=b(chi),
         H1=b(H1),
-        theta_zeros=np.broadcast_to(zeros, shape + (2,)).copy(),
+        theta_zeros=_full(zeros, shape + (2,)),
         theta_stable=b(stable),
         theta_unstable=b(unstable),
         capture_torque=b(capture),

@@ -46,7 +46,7 @@ def fig2(cfg: Settings) -> StageOutput:
         zeta[conv] = {}
         for a21 in A21:
             q = base.replace(a21=a21).grid(ky1=ky1, wm=wm)
-            zeta[conv][a21] = np.asarray(response.amplitudes(q, convention=conv).zeta)
+            zeta[conv][a21] = response.absorption_coefficient(q, convention=conv)
     diff = max(float(np.nanmax(np.abs(zeta["paper"][a] - zeta["consistent"][a])))
                for a in A21)
     # crests per a21 (the high-frequency one fades as a21 grows, Section 6.1)

@@ -35,7 +35,7 @@ from vibrosync.reproduce.wording import fmt
 from vibrosync.theory.conventions import Convention
 from vibrosync.theory.params import preset
 from vibrosync.theory.searches import circular_span, h1_negative_threshold
-from vibrosync.theory.synchronization import sync_coefficients
+from vibrosync.theory.synchronization import stability_coefficient, sync_coefficients
 
 __all__ = ["SyncOutput", "fig6", "fig7"]
 
@@ -60,7 +60,7 @@ def fig6(cfg: Settings) -> StageOutput:
         h1[conv], fr[conv] = {}, []
         for m2 in paper.M2_PANELS:
             q = base.replace(M2=m2).grid(kpsi2=k2, kpsi1=k1)
-            h = np.asarray(sync_coefficients(q, convention=conv).H1, dtype=float)
+            h = np.asarray(stability_coefficient(q, convention=conv), dtype=float)
             h1[conv][m2] = h
             frac = float(np.mean(h > 0))
             fr[conv].append(frac)
