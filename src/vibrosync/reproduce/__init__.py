@@ -21,10 +21,15 @@ module                 concern
 ``render_markdown``,   its three renderers: ``report.md``, ``report.html``,
 ``render_html``,       ``summary.json``
 ``render_json``
-``runner``             :func:`reproduce`: the stages in order, atomic writes, progress
+``plan``               the stages, what each needs, how each is called
+``execution``          one stage run: timing, record, its figures and runs saved
+``parallel``           the stages side by side in worker processes
+``runner``             :func:`reproduce`: the stages (one by one or side by side), atomic
+                       writes, progress
 =====================  ===================================================================
 
-``vibrosync.reproduce(out_dir, quick=..., progress=...)`` (the package is callable) and
+``vibrosync.reproduce(out_dir, quick=..., progress=..., workers=...)`` (the package is
+callable) and
 ``vibrosync.reproduce.reproduce`` are the same function; the old path
 ``vibrosync.report`` keeps working for one release with a DeprecationWarning.
 """
@@ -69,8 +74,9 @@ class _CallablePackage(types.ModuleType):
     ``vibrosync.reproduce`` was the function before it became this package."""
 
     def __call__(self, out_dir: str | Path, *, quick: bool = False,
-                 progress: ProgressCallback | None = None) -> ReproduceResult:
-        return reproduce(out_dir, quick=quick, progress=progress)
+                 progress: ProgressCallback | None = None,
+                 workers: int | None = None) -> ReproduceResult:
+        return reproduce(out_dir, quick=quick, progress=progress, workers=workers)
 
 
 sys.modules[__name__].__class__ = _CallablePackage

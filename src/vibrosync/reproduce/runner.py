@@ -1,10 +1,11 @@
-"""``vibrosync reproduce``: run the stages in order, each with what it needs, and write.
+"""``vibrosync reproduce``: run the stages, each with what it needs, and write.
 
 Contract
 --------
-:func:`reproduce` runs a fixed list of stages (:data:`stage_titles`), passing each the
-typed outputs of the stages it needs (None where one produced nothing), saves each stage's
-figures and simulation runs as soon as it returns, then builds one
+:func:`reproduce` runs a fixed list of stages (:data:`stage_titles`, the plan of
+:mod:`vibrosync.reproduce.plan`), passing each the typed outputs of the stages it needs
+(None where one produced nothing), saves each stage's figures and simulation runs as soon
+as it returns (:mod:`vibrosync.reproduce.execution`), then builds one
 :class:`~vibrosync.reproduce.document.Document` and renders it three times:
 ``report.md``, ``report.html`` (self-contained) and ``summary.json``.  Every file is
 written atomically (a temporary name, then a rename), so an interrupted run leaves the
@@ -19,6 +20,11 @@ recorded "failed" with the message and the traceback, and the report is still wr
 ``KeyboardInterrupt`` stop the run.  No number is ever invented: a stage that produced
 nothing leaves its numbers "not available" with the reason.
 
+The stages run one by one in this process (``workers=1``), or side by side in worker
+processes (:mod:`vibrosync.reproduce.parallel`; the default of the full run): each starts
+when the stages it needs are done, and their records, quantities and files are merged in
+the order of the stage list, so both write the same report (the wall times apart).
+
 Progress protocol
 -----------------
 ``progress`` is an optional callable.  For every stage it is called twice::
@@ -28,7 +34,10 @@ Progress protocol
                                                              # "not available", "failed"
 
 ``stage`` is a short identifier (``"modal"``, ``"fig2"``, ..., ``"write"``); ``index`` is
-0-based; ``message`` is empty when the stage went well.  Exceptions raised by the callable
+its 0-based position in :func:`stage_titles`; ``message`` is empty when the stage went
+well.  One by one, the calls come in the order of the stage list; side by side, a stage's
+"start" comes when it is handed to a worker and its status when it is back, so several
+stages may be between the two ("write" is always last).  Exceptions raised by the callable
 propagate (a progress display that breaks should be seen).
 """
 
@@ -36,9 +45,10 @@ from __future__ import annotations
 
 import dataclasses
 import datetime as _dt
+import os
 import time
-import traceback
 from collections.abc import Callable, Mapping
+from concurrent.futures import Executor
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
@@ -46,11 +56,14 @@ from typing import Any, TypeVar
 
 from vibrosync import plotting
 from vibrosync._io import atomic_write_text, check_output_dir
-from vibrosync.errors import OutputError
+from vibrosync.errors import ParameterError
 from vibrosync.reproduce.build import build_document
 from vibrosync.reproduce.comparison import Quantity
 from vibrosync.reproduce.document import Figure
-from vibrosync.reproduce.outcome import FAILED, NOT_AVAILABLE, OK, Outcome, StageRecord
+from vibrosync.reproduce.execution import Finished, execute
+from vibrosync.reproduce.outcome import FAILED, OK, Outcome, StageRecord
+from vibrosync.reproduce.parallel import process_pool, run_parallel
+from vibrosync.reproduce.plan import Done, steps
 from vibrosync.reproduce.render_html import render_html
 from vibrosync.reproduce.render_json import render_json
 from vibrosync.reproduce.render_markdown import render_markdown
@@ -66,7 +79,7 @@ from vibrosync.reproduce.stages import (
     sync,
     tables,
 )
-from vibrosync.reproduce.stages.base import NotAvailable, StageOutput
+from vibrosync.reproduce.stages.base import StageOutput
 
 __all__ = ["reproduce", "ReproduceResult", "ProgressCallback", "stage_titles",
            "remove_stale", "FIGURE_STEMS"]
@@ -160,13 +173,14 @@ def remove_stale(out: str | Path) -> None:
 
 
 class _Stages:
-    """Runs the stages one by one: progress, timing, records, and the files of each."""
+    """Collects the stages' records, quantities and files, and reports progress."""
 
     def __init__(self, out: Path, progress: ProgressCallback | None) -> None:
         self.out = out
         self.progress = progress
         self.titles = dict(stage_titles())
         self.order = list(self.titles)
+        self.index = {name: i for i, name in enumerate(self.order)}
         self.total = len(self.order)
         self.records: list[StageRecord] = []
         self.quantities: dict[str, Quantity] = {}
@@ -196,45 +210,24 @@ class _Stages:
             self.progress(rec.name, rec.status, wall_s=round(rec.wall_s, 3),
                           message=rec.message)
 
-    def finish(self, name: str, t0: float, status: str, message: str, detail: str = "",
-               run_status: str = "") -> None:
-        self.notify(self.record(name, t0, status, message, detail, run_status))
+    def run(self, name: str, fn: Callable[[], _T]) -> Finished:
+        """Run stage ``name`` here and now (serial run)."""
+        self.start(name)
+        fin = execute(name, self.titles[name], fn, self.out)
+        self.merge(fin)
+        self.notify(fin.record)
+        return fin
 
-    def run(self, name: str, fn: Callable[[], _T]) -> _T | None:
-        """Run stage ``name``; its output, or None when it is not available or failed."""
-        t0 = self.start(name)
-        try:
-            out = fn()
-            self._keep(out)
-        except NotAvailable as exc:
-            self.finish(name, t0, NOT_AVAILABLE, str(exc))
-            return None
-        except OutputError:
-            raise  # nothing more can be written: stop the run, not just this stage
-        except Exception as exc:  # noqa: BLE001 - recorded in the report, never hidden
-            message = f"{type(exc).__name__}: {exc}".splitlines()[0][:300]
-            self.finish(name, t0, FAILED, message, traceback.format_exc())
-            return None
-        self.finish(name, t0, OK, "", run_status=out.run_status)
-        return out
-
-    def _keep(self, out: StageOutput) -> None:
-        """Save the stage's figures and runs, merge its quantities and records."""
-        for f in out.figures:
-            try:
-                paths = plotting.save(f.figure, self.out / "figures" / f.stem)
-            finally:
-                f.figure.clear()  # plain Figure objects (no pyplot): free their artists
-            self.figure_files.extend(paths)
-            self.figures.append(Figure(f.stem, f.title, f.caption, tuple(f.notes),
-                                       png=self.out / "figures" / f"{f.stem}.png"))
-        for r in out.runs:
-            path = self.out / "runs" / f"{r.name}.nc"
-            r.result.to_netcdf(path)
-            self.runs.append(path)
-        for q in out.quantities:
+    def merge(self, fin: Finished) -> None:
+        """Add a finished stage's record, figures, runs, quantities and summary entries."""
+        self.records.append(fin.record)
+        kept = fin.kept
+        self.figure_files.extend(kept.figure_files)
+        self.figures.extend(kept.figures)
+        self.runs.extend(kept.runs)
+        for q in kept.quantities:
             self.quantities[q.key] = q
-        for keys, value in out.summary:
+        for keys, value in kept.summary:
             node = self.simulations
             for k in keys[:-1]:
                 node = node.setdefault(k, {})
@@ -246,6 +239,8 @@ def reproduce(
     *,
     quick: bool = False,
     progress: ProgressCallback | None = None,
+    workers: int | None = None,
+    executor: Executor | None = None,
 ) -> ReproduceResult:
     """Regenerate every figure and table of Hou et al. (2025) with our numbers beside theirs.
 
@@ -260,6 +255,16 @@ def reproduce(
     progress : callable, optional
         ``progress(stage, "start", index=, total=, title=)`` before and
         ``progress(stage, status, wall_s=, message=)`` after every stage (module docstring).
+    workers : int, optional
+        Stages run side by side in this many worker processes
+        (:mod:`vibrosync.reproduce.parallel`); 1 runs them one by one in this process, in
+        the order of :func:`stage_titles`.  Default: 2 for the full run on a machine with
+        two cores or more, else 1 (the quick run's stages take too little to pay for
+        starting the workers).  The files written are the same either way (the wall
+        times apart).
+    executor : concurrent.futures.Executor, optional
+        Run the stages on this executor instead of a process pool of ``workers``
+        (``workers`` then says how many it runs at a time; default 2).
 
     Returns
     -------
@@ -272,11 +277,29 @@ def reproduce(
     check_output_dir(out, what="report folder")
     check_output_dir(out / "figures", what="figure folder")
     check_output_dir(out / "runs", what="simulation-run folder")
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
+                                or workers < 1):
+        raise ParameterError(f"workers = {workers!r}: a whole number of processes >= 1",
+                             field_name="workers")
+    if workers is None:
+        workers = 2 if executor is not None or (not quick and (os.cpu_count() or 1) >= 2) \
+            else 1
     remove_stale(out)
     cfg = settings_for(quick)
     st = _Stages(out, progress)
-    with plotting.style():
-        outcome = _run_stages(st, out, quick, cfg)
+    if executor is None and workers == 1:
+        with plotting.style():
+            outcome = _run_serial(st, out, quick, cfg)
+    elif executor is not None:
+        outcome = _run_side_by_side(st, out, quick, cfg, executor, workers)
+    else:
+        pool = process_pool(workers)
+        try:
+            outcome = _run_side_by_side(st, out, quick, cfg, pool, workers)
+        except BaseException:  # Ctrl-C, an OutputError: do not wait for the other stages
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+        pool.shutdown()
     # writing is the last stage; its record is included in what it writes
     t0 = st.start("write")
     paths = _write(outcome, time.perf_counter() - t_start)
@@ -291,48 +314,39 @@ def reproduce(
         stages=tuple(st.records), quantities=outcome.quantities, wall_s=wall, quick=quick)
 
 
-def _run_stages(st: _Stages, out: Path, quick: bool, cfg: Settings) -> Outcome:
-    """Every stage but "write", in the order of :func:`stage_titles`, each given the
-    outputs it needs."""
-    mo = st.run("modal", modal.run)
-    st.run("fig2", lambda: response.fig2(cfg))
-    st.run("fig3", lambda: response.fig3(cfg))
-    st.run("fig4_5", lambda: response.fig4_5(cfg))
-    st.run("fig6", lambda: sync.fig6(cfg))
-    sy = st.run("fig7", lambda: sync.fig7(cfg))
-    omega_n1 = mo.omega_n1_y if mo is not None else None
+def _run_serial(st: _Stages, out: Path, quick: bool, cfg: Settings) -> Outcome:
+    """Every stage but "write", one by one in the order of :func:`stage_titles`, each
+    given the outputs it needs."""
+    done: dict[str, Done] = {}
+    for step in steps(quick, cfg):
+        fin = st.run(step.name, partial(step.call, done))
+        done[step.name] = Done(fin.output, fin.record)
+    return _outcome(st, out, quick, cfg, {n: d.output for n, d in done.items()})
 
-    def theory(fig: str) -> dict[str, float | None]:
-        return sy.theory_theta(fig) if sy is not None else {}
 
-    runs = [(fig, sfx, m, f"{fig}{sfx}") for fig in FIGURES_SIMULATED
-            for sfx, m in MOTOR_MODELS]
-    avg: dict[str, averaging.AveragingOutput | None] = {}
-    for fig, sfx, m, tag in runs:
-        avg[tag] = st.run(f"avg_{tag}", partial(averaging.run, fig, sfx, m, cfg))
-    sims: dict[str, simulation.SimulationOutput | None] = {}
-    for fig, sfx, m, tag in runs:
-        a = avg[tag]
-        sims[tag] = st.run(f"sim_{tag}", partial(
-            simulation.run, fig, sfx, m, cfg, omega_n1_y=omega_n1, theory_theta=theory(fig),
-            theta_avg=a.theta_locked if a is not None else None))
-    by = st.run("beyond", lambda: beyond.run(quick, {fig: avg[fig]
-                                                     for fig in FIGURES_SIMULATED}))
-    by_reason = st.records[-1].reason
-    centres: dict[str, centre.CentreOutput | None] = {}
-    for fig in FIGURES_SIMULATED:
-        lr = by.lock_ranges.get(fig) if by is not None else None
-        why = by_reason or f"no simulated locking range of {fig} (see Beyond the paper)"
-        centres[fig] = st.run(f"centre_{fig}", partial(centre.run, fig, lr, why, theory(fig)))
-    mm = st.run("motor_map", lambda: motor_map.run(cfg))
-    reasons = {r.name: r.reason for r in st.records if r.reason}
-    st.run("tables", lambda: tables.run(sy, sims, avg, reasons))
+def _run_side_by_side(st: _Stages, out: Path, quick: bool, cfg: Settings, executor: Executor,
+                      workers: int) -> Outcome:
+    """Every stage but "write" on ``executor``, merged in the order of the stage list."""
+    plan = steps(quick, cfg)
+    finished = run_parallel(plan, st.titles, st.index, st.total, out, quick, executor,
+                            workers, st.progress)
+    for step in plan:
+        st.merge(finished[step.name])
+    return _outcome(st, out, quick, cfg, {n: f.output for n, f in finished.items()})
+
+
+def _outcome(st: _Stages, out: Path, quick: bool, cfg: Settings,
+             outputs: Mapping[str, Any]) -> Outcome:
+    runs = [f"{fig}{sfx}" for fig in FIGURES_SIMULATED for sfx, _m in MOTOR_MODELS]
     return Outcome(
         out_dir=out, quick=quick, settings=cfg, records=tuple(st.records),
         quantities=dict(st.quantities), figures=tuple(st.figures),
         figure_files=tuple(st.figure_files), runs=tuple(st.runs),
-        simulations=st.simulations, modal=mo, sync=sy, averaging=avg, sims=sims, beyond=by,
-        centre=centres, motor_map=mm)
+        simulations=st.simulations, modal=outputs["modal"], sync=outputs["fig7"],
+        averaging={t: outputs[f"avg_{t}"] for t in runs},
+        sims={t: outputs[f"sim_{t}"] for t in runs}, beyond=outputs["beyond"],
+        centre={fig: outputs[f"centre_{fig}"] for fig in FIGURES_SIMULATED},
+        motor_map=outputs["motor_map"])
 
 
 def _now() -> str:
