@@ -127,3 +127,20 @@ def test_workers_must_be_a_whole_number(tmp_path):
     for bad in (0, -1, 1.5, True):
         with pytest.raises(ParameterError, match="workers"):
             reproduce_pkg.reproduce(tmp_path, quick=True, workers=bad)
+
+
+def test_the_command_takes_the_number_of_workers(cli, tmp_path, monkeypatch):
+    seen = {}
+
+    def fake(out, *, quick=False, progress=None, workers=None):
+        seen.update(out=out, quick=quick, workers=workers)
+        raise NotAvailable("stop here")  # a VibrosyncError: the command reports it
+
+    monkeypatch.setattr(reproduce_pkg, "reproduce", fake)
+    cli("reproduce", "--out", tmp_path / "a", "--quick", "--workers", 3)
+    assert seen["workers"] == 3 and seen["quick"] is True
+    cli("reproduce", "--out", tmp_path / "b")
+    assert seen["workers"] is None  # the library's default: 2 for the full run
+    bad = cli("reproduce", "--out", tmp_path / "c", "-w", 0)
+    assert bad.exit_code == 2 and "--workers = 0: must be >= 1" in bad.stderr
+    assert not (tmp_path / "c").exists()
