@@ -46,6 +46,8 @@ def reproduce_cmd(
     from vibrosync import reproduce as report
 
     with stage_progress() as progress:
-        result = report.reproduce(out, quick=quick, progress=progress, workers=workers)
+        # the library's default unless --workers is given
+        extra = {} if workers is None else {"workers": workers}
+        result = report.reproduce(out, quick=quick, progress=progress, **extra)
     typer.echo(f"report written to {Path(out) / 'report.html'}")
     del result
