@@ -104,3 +104,21 @@ def test_fit_adler_noisy_points():
     assert fit.theta_center == pytest.approx(THETA_C, abs=5e-3)
     assert fit.center == pytest.approx(C, abs=0.05 * H)
     assert fit.rms < 3e-3
+
+
+def test_a_poor_adler_fit_is_flagged_not_printed_as_if_exact():
+    # the fit's centre and half-width are trusted only while the locked probes follow the
+    # Adler law: above FIT_RMS_WARN (0.3 rad; fig9 measures 0.11) LockRange.warnings says
+    # so, and without a fit it says there is none
+    from vibrosync.analysis.locking import FIT_RMS_WARN, AdlerFit, LockProbe, LockRange
+
+    probes = tuple(LockProbe(d, True, 1.0) for d in (1.0, 2.0, 3.0))
+
+    def rng(fit):
+        return LockRange(1.0, 3.0, 0.5, 3.5, 0.01, probes, fit)
+
+    assert rng(AdlerFit(1.0, 2.0, 1.5, 0.11)).warnings() == []
+    (note,) = rng(AdlerFit(1.0, 2.0, 1.5, FIT_RMS_WARN * 2)).warnings()
+    assert "fits the locked probes poorly" in note and "0.6 rad" in note
+    (note,) = rng(None).warnings()
+    assert "no Adler fit" in note

@@ -83,3 +83,26 @@ def test_circular_screen_has_no_partner_to_lock_to(cli):
     assert "no other exciter" in r.stderr and len(r.stderr.strip().splitlines()) == 1
     r = cli("lock-range", "--machine", EXAMPLES / "linear-screen.toml", "--set", "m1=1")
     assert r.exit_code == 2 and "--machine" in r.stderr
+
+
+def test_a_locking_range_whose_probes_defy_the_adler_law_warns(cli):
+    # three-exciters.toml, f2: the near-edge probes still drift (up to 0.00999 rad/s, just
+    # under the 0.01 threshold) and theta is not monotonic in f2; the Adler fit's misfit
+    # is 0.83 rad (measured), so the centre and half-width are printed with a warning,
+    # in the JSON and on stderr; the linear screen's (0.075 rad) has none
+    d = _json(cli("lock-range", "--machine", EXAMPLES / "three-exciters.toml", "--json"))
+    assert d["fit_rms"] > 0.3
+    (note,) = d["warnings"]
+    assert "fits the locked probes poorly" in note
+    r = cli("lock-range", "--machine", EXAMPLES / "three-exciters.toml")
+    assert r.exit_code == 0 and "warning: the Adler law fits" in r.stderr
+    assert _json(cli("lock-range", "--machine", EXAMPLES / "linear-screen.toml",
+                     "--json"))["warnings"] == []
+
+
+def test_errors_name_the_machine_file_and_a_parameter_that_exists(cli, tmp_path):
+    r = cli("modes", "--machine", tmp_path / "none.toml")
+    assert r.exit_code == 2
+    assert r.stderr.startswith("error: cannot read machine file ") and "No such file" in r.stderr
+    r = cli("lock-range", "--machine", EXAMPLES / "circular-screen.toml", "--param", "f3")
+    assert r.exit_code == 2 and "(e.g. f1," in r.stderr  # one exciter: no f2 to suggest

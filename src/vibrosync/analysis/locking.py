@@ -116,6 +116,19 @@ class LockRange(ResultMixin):
         """Width of the locked interval found, locked_max - locked_min."""
         return self.locked_max - self.locked_min
 
+    def warnings(self) -> list[str]:
+        """What the reader must know before trusting the fit's numbers: a misfit above
+        :data:`FIT_RMS_WARN` (the locked probes do not follow the Adler law: near the
+        edges the phase had not settled, or it is not one locked branch), or no fit."""
+        if self.fit is None:
+            return ["fewer than 3 locked probes: no Adler fit (theta_center, center and "
+                    "half_width are None); the edges are the search's own"]
+        if self.fit.rms > FIT_RMS_WARN:
+            return [f"the Adler law fits the locked probes poorly (rms {self.fit.rms:.3g} "
+                    f"rad > {FIT_RMS_WARN:g} rad): theta_center, center and half_width "
+                    "are rough; the edges (locked_min, locked_max) are the search's own"]
+        return []
+
     def to_dict(self) -> dict[str, object]:
         """JSON-ready record (keys as printed by ``vibrosync lock-range --json``): the
         edges and tolerance, the fit's ``theta_center``, ``center``, ``half_width`` and
@@ -134,6 +147,12 @@ class LockRange(ResultMixin):
         fit = {_FIT_KEYS.get(k, k): u for k, u in AdlerFit.units().items()}
         return {k: delta if u == DELTA else u for k, u in {**own, **fit, "points": ""}.items()}
 
+
+#: Misfit of the Adler fit above which :meth:`LockRange.warnings` warns [rad]: about 10 %
+#: of the pi a locked branch spans.  Measured: fig9 0.11 rad, the linear screen 0.075,
+#: two-to-one 0.20 (20 s probes), against 0.61 and 0.83 rad on the co-rotating pair and
+#: the three-exciter box, whose near-edge probes drift and whose theta is not monotonic.
+FIT_RMS_WARN = 0.3
 
 #: Keys of :meth:`LockRange.to_dict` taken from its own fields, and the fit's renamed ones.
 _EDGE_KEYS = ("locked_min", "locked_max", "unlocked_below", "unlocked_above", "tolerance")

@@ -63,7 +63,7 @@ def machine_parameter(machine: Any, parameter: str) -> tuple[int, str]:
     if i < 0 or not attr:
         raise ParameterError(
             f"parameter = {parameter!r}: expected fI, motorI.FIELD (I = 1 .. {ne}) or "
-            f"EXCITER.FIELD with an exciter of {', '.join(names)} (e.g. f2, "
+            f"EXCITER.FIELD with an exciter of {', '.join(names)} (e.g. f{ne}, "
             f"{names[-1]}.f_supply)", field_name="parameter")
     return i, attr
 

@@ -19,7 +19,7 @@ from typing import Annotated, Any
 import typer
 
 from vibrosync.cli import machine_cmd
-from vibrosync.cli.app import command
+from vibrosync.cli.app import command, print_warnings
 from vibrosync.cli.inputs import (
     build_inputs,
     build_motors,
@@ -106,7 +106,7 @@ def lock_range_cmd(
         on_probe=on_probe,
         simulate_options={"method": method.value},
     )
-    data = {**res.to_dict(), "method": resolved_method(method)}
+    data = {**res.to_dict(), "method": resolved_method(method), "warnings": res.warnings()}
     if as_json:
         print_json(data)
         return
@@ -119,3 +119,4 @@ def lock_range_cmd(
     rows.append(("method", data["method"], ""))
     name = effective_preset(preset_name, config)
     print_table(f"locking range of {param} ({name}, {motor.value} motors)", rows)
+    print_warnings(data["warnings"])

@@ -388,6 +388,7 @@ def lock_range(path: Path, config: Any, sets: Any, param: str, t_end: float, win
     import sys
 
     from vibrosync.analysis.machine_locking import machine_lock_range, machine_parameter_unit
+    from vibrosync.cli.app import print_warnings
     from vibrosync.cli.inputs import check_t_end
 
     m = _load(path)
@@ -407,7 +408,7 @@ def lock_range(path: Path, config: Any, sets: Any, param: str, t_end: float, win
 
     res = machine_lock_range(m, param, t_end=t_end, window=window, step=step,
                              tolerance=tolerance, on_probe=on_probe)
-    data = res.to_dict()
+    data = {**res.to_dict(), "warnings": res.warnings()}
     if as_json:
         print_json(data)
         return
@@ -416,6 +417,7 @@ def lock_range(path: Path, config: Any, sets: Any, param: str, t_end: float, win
                                              "center", "half_width", "fit_rms")]
     rows.append(("probes", len(data["points"]), ""))
     print_table(f"locking range of {param} ({m.name}, the file's motors)", rows)
+    print_warnings(data["warnings"])
 
 
 def sweep_base(path: Path, config: Any, sets: Any, simulate: bool) -> tuple[Any, list[str]]:

@@ -210,7 +210,7 @@ def load_machine(path: str | Path) -> Machine:
     """Read a machine description from a TOML file (errors name the file)."""
     from vibrosync.theory.params import read_toml
 
-    return machine_from_mapping(read_toml(path), str(path))
+    return machine_from_mapping(read_toml(path, "machine file"), str(path))
 
 
 def _plain(value: Any) -> Any:

@@ -131,17 +131,18 @@ def _from_mapping(data: Mapping[str, Any], source: str, base: str = "table1") ->
         raise ParameterError(f"{source}: {exc}", field_name=exc.field_name) from None
 
 
-def read_toml(path: str | Path) -> dict[str, Any]:
-    """The raw table of a parameter file (errors name the file: missing, a folder, not
-    UTF-8, not TOML)."""
+def read_toml(path: str | Path, what: str = "parameter file") -> dict[str, Any]:
+    """The raw table of a TOML file, a parameter file unless ``what`` says otherwise (e.g.
+    "machine file"; errors name it and the file: missing, a folder, not UTF-8, not
+    TOML)."""
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
-        raise ParameterError(f"cannot read parameter file {str(path)!r}: {exc.strerror}") from None
+        raise ParameterError(f"cannot read {what} {str(path)!r}: {exc.strerror}") from None
     except UnicodeDecodeError as exc:
         raise ParameterError(
-            f"cannot read parameter file {str(path)!r}: not UTF-8 text (byte {exc.start}); "
+            f"cannot read {what} {str(path)!r}: not UTF-8 text (byte {exc.start}); "
             "save it as UTF-8"
         ) from None
     try:
