@@ -44,6 +44,43 @@ COMMANDS = [
     ('python -c "import vibrosync"', ["-c", "import vibrosync"], "1.1", None),
 ]
 
+#: The medians of the previous stop (``--runs 5``), printed beside this run's, s.
+LAST_STOP = {"simulate --preset fig8 --t-end 1 --json": 1.388,
+             "sync --preset fig8 --json": 0.292,
+             "lock-range --preset fig9 --json": 1.890}
+
+#: Where the time of ``simulate --preset fig8 --t-end 1 --json`` goes, in one process
+#: (``--parts``): each step's wall time, in the order the command takes them.
+_PARTS = """
+import time
+t0 = time.perf_counter()
+import numpy
+t1 = time.perf_counter()
+import vibrosync.cli.app
+t2 = time.perf_counter()
+import numba
+t3 = time.perf_counter()
+import vibrosync.simulation as S
+t4 = time.perf_counter()
+import vibrosync
+from vibrosync.cli.inputs import build_motors
+p = vibrosync.preset("fig8")
+motors = build_motors(p, "kloss", {})
+t5 = time.perf_counter()
+from numba.core.registry import cpu_target
+cpu_target.target_context.refresh()  # what the first call of compiled code starts with
+t6 = time.perf_counter()
+r = S.simulate(p, motors=motors, t_end=1.0)
+t7 = time.perf_counter()
+r.to_dict()
+t8 = time.perf_counter()
+print(t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4, t6 - t5, t7 - t6, t8 - t7)
+"""
+_PART_NAMES = ("import numpy", "import the CLI (vibrosync, Typer, pydantic)", "import numba",
+               "import vibrosync.simulation (rest)", "size the motors (operating points)",
+               "Numba's CPU target (registries, scipy.linalg BLAS, entry points)",
+               "simulate(t_end=1): cached stepper loaded, 1 s run", "the digest (to_dict)")
+
 
 def _env(src: Path) -> dict[str, str]:
     return dict(os.environ, PYTHONPATH=str(src))
@@ -67,11 +104,20 @@ def _import_time(src: Path) -> float:
     raise RuntimeError("no import time line for vibrosync")
 
 
+def _parts(src: Path) -> list[float]:
+    """The wall time of each step of :data:`_PARTS` in a fresh process, s."""
+    out = subprocess.run([sys.executable, "-c", _PARTS], env=_env(src), check=True,
+                         capture_output=True, text=True).stdout
+    return [float(v) for v in out.split()]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=7)
     ap.add_argument("--compare-with", default=None,
                     help="another version's src directory, run alternately")
+    ap.add_argument("--parts", action="store_true",
+                    help="also where the time of simulate --json goes (one process per run)")
     args = ap.parse_args()
     sources = [("this", HERE)]
     if args.compare_with:
@@ -85,6 +131,8 @@ def main() -> None:
             for label, argv, _, _ in COMMANDS:
                 times.setdefault((name, label), []).append(_wall(argv, src))
             times.setdefault((name, "importtime"), []).append(_import_time(src))
+            if args.parts:
+                times.setdefault((name, "parts"), []).append(_parts(src))
     try:
         load = os.getloadavg()[0]
     except OSError:
@@ -98,8 +146,17 @@ def main() -> None:
         row = f"{label:46s}"
         for name, _ in sources:
             row += f"  {name}: {statistics.median(times[(name, key)]):6.3f} s"
+        if label in LAST_STOP:
+            row += f"  last stop: {LAST_STOP[label]:.3f} s"
         row += f"  issue: {issue} s" + (f", target {target:g} s" if target else "")
         print(row)
+    if args.parts:
+        print("where simulate --preset fig8 --t-end 1 --json spends its time (median, s):")
+        for j, part in enumerate(_PART_NAMES):
+            row = f"  {part:66s}"
+            for name, _ in sources:
+                row += f"  {name}: {statistics.median(r[j] for r in times[(name, 'parts')]):6.3f}"
+            print(row)
 
 
 if __name__ == "__main__":
