@@ -16,7 +16,40 @@ of each, beside issue 12's figure and its target:
 What the commands import is checked by tests/test_startup.py (which modules, never how
 long).  Timings on this shared 2-core machine move with the load of the other processes:
 compare the figures of one run.  The closing note of docs/PERFORMANCE.md quotes measured
-figures with this command.
+figures with this command.  ``--parts`` also times the steps of ``simulate --json`` in one
+process.
+
+Findings (issue 12, item 4; ``simulate --preset fig8 --t-end 1 --json``, warm cache):
+
+* ``scipy.optimize`` came in only for the motors' ``brentq`` (two or three roots per run),
+  about 0.3 s with the ``scipy.linalg`` it imports.  The motors now call
+  :func:`vibrosync._roots.brentq`, a statement-by-statement port of SciPy's C routine
+  (tests/test_roots.py: the same roots to the last bit, the same points evaluated, the
+  same counts and errors), so every run is bit-identical.
+* xarray and pandas (about 0.25 s) came in only to build the run's Dataset, which the
+  digest does not need: a run keeps its NumPy samples (:mod:`vibrosync.simulation.samples`)
+  and builds ``SimulationResult.data`` on first access; the lock test, speeds and
+  amplitudes read the arrays (the same record, float for float).  The motors' sizing
+  took ``frf`` through ``theory.response``, whose ``trajectories`` imported xarray and
+  ``scipy.spatial``; it now takes it from ``theory.damped``.  Rich (the progress bar) is
+  imported only where a bar can be shown.
+* What is left is the libraries' own start-up, none of it vibrosync's (``--parts``,
+  16:05 UTC, load 3.5, medians of 5): NumPy 0.15 s; the CLI 0.10 s (Typer, and pydantic
+  which Typer 0.29 uses to convert option values); Numba 0.17 s; the rest of
+  ``vibrosync.simulation`` 0.10 s; Numba's CPU target at the first call of compiled code
+  0.37 s, of which ``scipy.linalg`` about 0.12-0.16 s (Numba imports
+  ``scipy.linalg.cython_blas`` for its BLAS bindings; ``scipy._lib``'s array-API layer
+  then clones NumPy's namespace, importing ``numpy.f2py`` and ``numpy.ma``); sizing the
+  motors 0.01 s; loading the cached stepper and the 1 s run 0.03-0.06 s; the digest
+  0.001 s.
+* One run (``--runs 5 --parts --compare-with SRC``, SRC = main before these changes;
+  16:01 UTC, load average 3.5): simulate 1.273 s (SRC 1.464 s; last stop 1.388 s;
+  target 1.0 s), sync 0.544 s (0.353 s; last stop 0.292 s: unchanged code, the load),
+  lock-range 2.656 s (2.656 s; last stop 1.890 s), import time of vibrosync 0.113 s
+  (0.116 s).  The same command 7 times alternately at 16:02 UTC (load 2.9): wall median
+  1.082 s, best 0.989 s, CPU time 0.994 s, against 1.578 s, 1.483 s and 1.492 s before.
+  The 1.0 s target is reached only on a machine with a free core: the libraries above
+  take about 0.8 s of CPU time before the first step.
 """
 
 from __future__ import annotations
