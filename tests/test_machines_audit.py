@@ -112,7 +112,10 @@ def _table(text):
     """{quantity: (value, unit)} of a printed (quantity, value, unit) table."""
     out = {}
     for line in text.splitlines():
-        cells = [c.strip() for c in line.strip("│ ").split("│")]
+        line = line.strip()
+        if not (line.startswith("│") and line.endswith("│")):
+            continue
+        cells = [c.strip() for c in line[1:-1].split("│")]
         if len(cells) == 3 and cells[0]:
             out[cells[0]] = (cells[1], cells[2])
     return out
@@ -137,3 +140,157 @@ def test_simulate_machine_table_gives_every_number_its_unit(cli):
     data = json.loads(cli(*args, "--json").stdout)
     assert float(rows["screen: stroke"][0]) == pytest.approx(
         data["paths"]["screen"]["stroke"], rel=1e-5)  # the table's 6 digits
+
+
+def _wide(*args):
+    from typer.testing import CliRunner
+
+    from vibrosync.cli import app
+
+    res = CliRunner().invoke(app, [str(a) for a in args], env={"COLUMNS": "200"})
+    assert res.exit_code == 0, res.output + res.stderr
+    return _table(res.stdout)
+
+
+def test_modes_table_gives_one_row_per_mode_with_its_shape(cli):
+    import math
+
+    rows = _wide("modes", "--machine", EXAMPLES / "linear-screen.toml")
+    data = json.loads(cli("modes", "--machine", EXAMPLES / "linear-screen.toml",
+                          "--json").stdout)
+    assert rows["coordinates"][0] == "screen.x, screen.y, screen.psi"
+    for k, w in enumerate(data["frequencies"]):
+        assert float(rows[f"mode {k + 1}: frequency"][0]) == pytest.approx(w / (2 * math.pi),
+                                                                           rel=1e-5)  # Hz
+        shape = [float(v) for v in rows[f"mode {k + 1}: shape"][0].split(",")]
+        assert shape == pytest.approx(data["shapes"][k], rel=1e-5, abs=1e-12)
+        assert rows[f"mode {k + 1}: shape"][1] == "m, m, rad"
+
+
+def test_simulate_table_names_a_lock_across_harmonics_by_its_theta():
+    # two-to-one: theta = 2 phi_slow - phi_fast (PhaseLock weights (-1, 2)), not the
+    # difference fast - slow
+    rows = _wide("simulate", "--machine", EXAMPLES / "two-to-one.toml", "--t-end", "2")
+    assert rows["2 phi_slow - 1 phi_fast: phase difference"][1] == "rad"
+    assert "fast - slow: phase difference" not in rows
+
+
+def test_response_says_when_the_phase_between_harmonics_is_a_choice(cli):
+    # Exciters at 1x and 2x: first-order synchronization sets no phase between them, and
+    # the path at phases 0 is one of many (the stroke changes with the phase of the fast
+    # exciter: checked here by moving it); the warning says so.  One harmonic: no warning.
+    from vibrosync.machines import load_machine
+
+    m = load_machine(EXAMPLES / "two-to-one.toml")
+    strokes = {response(m, (0.0, a)).point("box").stroke for a in (0.0, 1.0, 2.0)}
+    assert max(strokes) > 1.05 * min(strokes)
+    d = json.loads(cli("response", "--machine", EXAMPLES / "two-to-one.toml",
+                       "--json").stdout)
+    assert any("harmonics 1, 2" in w and "taken 0" in w for w in d["warnings"])
+    d = json.loads(cli("response", "--machine", EXAMPLES / "linear-screen.toml",
+                       "--json").stdout)
+    assert d["warnings"] == []
+
+
+def test_static_support_forces_are_the_lever_rule_with_no_round_off_residue():
+    # two-to-one: 75 kg (box and eccentrics) on springs at x = -+0.8 m, the centre of mass
+    # at x_c = (10 (-0.5) + 5 (0.5)) / 75 = -1/30 m: the lever rule gives W/2 (1 -+ x_c/0.8)
+    # down into the ground; nothing horizontal, shown as exactly 0 (it was 6.4e-16 N).
+    from vibrosync.machines import load_machine
+
+    m = load_machine(EXAMPLES / "two-to-one.toml")
+    W, xc = 75.0 * m.g, -1.0 / 30.0
+    left, right = response(m).support_forces()
+    assert left.static[1] == pytest.approx(-W / 2 * (1 - xc / 0.8), rel=1e-12)
+    assert right.static[1] == pytest.approx(-W / 2 * (1 + xc / 0.8), rel=1e-12)
+    for f in (left, right):
+        assert f.static[0] == 0.0 and f.static[2] == 0.0
+        assert str(f.static[0]) == "0.0"  # not -0.0
+
+
+@pytest.mark.slow
+def test_capture_torque_bounds_the_simulated_lock_of_the_linear_screen():
+    # The capture range of Blekhman's first-order theory (machines.sync: the largest net
+    # motor-torque difference T2 - T1 the state survives) against simulation.  Detune
+    # motor 2's supply frequency until its motors' steady difference, at the common speed
+    # where both carry the base speed's load (from their own Kloss curves, no
+    # simulation), is a fraction of the capture range's edge: at 0.9 of either edge the
+    # run locks, at 1.2 it slips.  The first-order theory drops the rotors' speed ripple
+    # and higher orders of the body motion: the simulated edges lie 5-10 % beyond it
+    # (measured: -24.4 and +26.3 N*m against -22.3 and +24.0 at the run's speed).
+    import numpy as np
+    from scipy.optimize import brentq
+
+    from vibrosync.machines import load_machine, simulate_machine, synchronization
+    from vibrosync.machines.motors import sized_motors
+
+    m = load_machine(EXAMPLES / "linear-screen.toml")
+    path = "exciter.motor-2.motor.f_supply"
+    e1, e2 = m.exciters
+    mot1, mot2 = sized_motors(m)
+
+    def net(mt, e, w):
+        return mt.torque(w) - e.friction * w
+
+    w0, f0 = m.speed, float(mot2.f_supply)
+    load = net(mot1, e1, w0) + net(mot2, e2, w0)
+    (sa,) = synchronization(m)
+    lo, hi = sa.capture_range
+    assert lo < 0 < hi
+
+    def excess(f2):  # T2 - T1 at the common speed carrying the load
+        mt = sized_motors(m.replace(**{path: f2}))[1]
+        w = brentq(lambda w: net(mot1, e1, w) + net(mt, e2, w) - load, 0.8 * w0, 1.2 * w0)
+        return net(mt, e2, w) - net(mot1, e1, w)
+
+    for frac, locks in ((0.9, True), (1.2, False)):
+        for edge, side in ((lo, (f0 - 1.5, f0)), (hi, (f0, f0 + 1.5))):
+            f2 = brentq(lambda f, t=frac * edge: excess(f) - t, *side)
+            run = simulate_machine(m.replace(**{path: f2}), t_end=10.0)
+            (lock,) = run.phase_locks(6.0, 10.0)
+            assert lock.locked == locks, (frac, edge, f2, lock)
+            if locks:
+                w = run.mean_speeds(6.0, 10.0)
+                assert np.ptp(w) < 1e-3 * w0
+
+
+def test_a_duplicate_name_is_one_line_naming_what_holds_it():
+    from vibrosync.errors import ParameterError
+    from vibrosync.machines import Exciter
+
+    ex = Exciter("e", "box", at=(0.0, 0.0), mass=1.0, radius=0.05)
+    with pytest.raises(ParameterError, match="already used by an exciter") as err:
+        Machine((Body("box", 1.0, 1.0),), (), (ex, ex))
+    assert "\n" not in str(err.value)
+
+
+def test_response_point_of_the_rocking_co_rotating_pair(cli):
+    # co-rotating-pair: anti-phase, the forces cancel and leave the couple C = 2 l m r W^2
+    # (l = 0.5 m).  The box rocks by Psi = C / (J_O W^2 (1 - (w_psi/W)^2)) (one degree of
+    # freedom, its rocking mode w_psi from modes --machine), so a point at distance rho
+    # from the centre of mass moves 2 Psi rho peak to peak while the centre stays (almost)
+    # still.  Tolerance 1 %: the springs below the centre of mass couple a little sway in
+    # (the centre's own stroke is 0.5 % of the corner's).
+    import math
+
+    path = EXAMPLES / "co-rotating-pair.toml"
+    res = cli("response", "--machine", path, "--point", "corner=box:1.2,-0.5", "--point",
+              "feed=box:-1.2,0.3", "--json")
+    assert res.exit_code == 0, res.output + res.stderr
+    pts = json.loads(res.stdout)["points"]
+    modes = json.loads(cli("modes", "--machine", path, "--json").stdout)
+    from vibrosync.machines import load_machine
+
+    m = load_machine(path)
+    (tot,) = m.totals()
+    W, mr = m.speed, m.exciters[0].static_moment
+    w_psi = max(modes["frequencies"])  # the rocking mode (shape: psi component 1)
+    psi = 2 * 0.5 * mr / (tot.inertia * (1 - (w_psi / W) ** 2))
+    for label, (x, y) in (("corner", (1.2, -0.5)), ("feed", (-1.2, 0.3))):
+        assert pts[label]["point"] == [x, y]
+        assert pts[label]["stroke"] == pytest.approx(2 * psi * math.hypot(x, y), rel=0.01)
+    assert pts["box"]["stroke"] < 0.01 * pts["corner"]["stroke"]
+    bad = cli("response", "--machine", path, "--point", "p=deck:0,0")
+    assert bad.exit_code == 2 and "no such body" in bad.stderr
+    bad = cli("sync", "--machine", path, "--point", "p=box:0,0")
+    assert bad.exit_code == 2 and "--point" in bad.stderr

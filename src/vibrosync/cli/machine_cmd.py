@@ -8,8 +8,9 @@ With ``--machine`` a command analyses the machine described in the file
 * ``modes``: the natural frequencies (rad/s and Hz) and mode shapes of M, K at rest;
 * ``response``: at the first stable synchronous state of each group of exciters of equal
   harmonic (phases 0 where nothing synchronizes): the path of every body's centre of mass
-  (stroke, axis ratio, angle, peak acceleration in g) and every support's static and
-  dynamic force into its body B (the ground);
+  (stroke, axis ratio, angle, peak acceleration in g), of every ``--point
+  LABEL=BODY:X,Y`` (body frame, m), and every support's static and dynamic force into
+  its body B (the ground);
 * ``sync``: every group's synchronous states, stability, capture range and torque; for
   a machine of two exciters at different harmonics (no first-order coupling), the
   numerical averaging instead (:func:`vibrosync.machines.averaging.machine_averaging`:
@@ -34,10 +35,11 @@ from typing import Annotated, Any
 import typer
 
 from vibrosync.cli.inputs import given_option
-from vibrosync.cli.output import emit, fmt, print_json, print_table
+from vibrosync.cli.output import fmt, print_json, print_table
 from vibrosync.errors import CliError
 
-__all__ = ["MachineOpt", "modes", "response", "sync", "simulate", "lock_range", "sweep_base",
+__all__ = ["MachineOpt", "PointOpt", "check_points", "modes", "response", "sync", "simulate",
+           "lock_range", "sweep_base",
            "refuse_parameter_options"]
 
 MachineOpt = Annotated[
@@ -45,6 +47,18 @@ MachineOpt = Annotated[
     typer.Option("--machine", help="Analyse the machine described in this TOML file "
                  "(examples/machines/); --config and --set do not apply."),
 ]
+PointOpt = Annotated[
+    list[str] | None,
+    typer.Option("--point", help="response --machine: also the path of this point and its "
+                 "stroke, LABEL=BODY:X,Y (body frame, m; repeatable)."),
+]
+
+
+def check_points(command: str, machine: Path | None, points: list[str] | None) -> None:
+    """--point is for ``response --machine`` only."""
+    if points and (machine is None or command != "response"):
+        raise CliError("--point names a point of a --machine file for its response "
+                       "(response --machine FILE --point LABEL=BODY:X,Y)")
 
 
 #: Options of the built-in machine that a machine file replaces (parameter, option).
@@ -72,15 +86,28 @@ def _load(path: Path) -> Any:
 def modes(path: Path, config: Any, sets: Any, as_json: bool) -> None:
     """``modes --machine``."""
     refuse_parameter_options(config, sets)
+    import numpy as np
+
     from vibrosync.machines import modes as machine_modes
 
     m = _load(path)
     res = machine_modes(m)
     data = {"coordinates": list(res.coordinates), "frequencies": res.frequencies,
             "frequencies_hz": res.frequencies_hz, "shapes": res.shapes.T}
-    units = {"coordinates": "", "frequencies": "rad/s", "frequencies_hz": "Hz",
-             "shapes": "m or rad (one row per mode, largest component 1)"}
-    emit(f"natural frequencies of {m.name}", data, units, as_json)
+    if as_json:
+        print_json(data)
+        return
+    # one mode a row (its shape's components in the coordinates' order and units)
+    shape_unit = ", ".join("rad" if c.endswith((".psi", ".phi")) else "m"
+                           for c in res.coordinates)
+    rows: list[tuple[str, Any, str]] = [("coordinates", ", ".join(res.coordinates), "")]
+    for k, (w, f, shape) in enumerate(zip(res.frequencies, res.frequencies_hz, res.shapes.T,
+                                          strict=True)):
+        shape = np.where(np.abs(shape) < 1e-12, 0.0, shape)  # round-off shown as 0
+        rows += [(f"mode {k + 1}: frequency", w, "rad/s"), (f"mode {k + 1}: frequency", f, "Hz"),
+                 (f"mode {k + 1}: shape", shape, shape_unit)]
+    print_table(f"natural frequencies and mode shapes of {m.name} (largest shape component 1)",
+                rows)
 
 
 def _operating_phases(m: Any) -> tuple[Any, dict[str, Any]]:
@@ -90,18 +117,27 @@ def _operating_phases(m: Any) -> tuple[Any, dict[str, Any]]:
     return phases, {"notes": list(notes)}
 
 
-def response(path: Path, config: Any, sets: Any, as_json: bool) -> None:
-    """``response --machine``."""
+def response(path: Path, config: Any, sets: Any, as_json: bool, *points: str) -> None:
+    """``response --machine`` (``points``: ``--point LABEL=BODY:X,Y`` texts)."""
     refuse_parameter_options(config, sets)
     from vibrosync.machines import response as machine_response
+    from vibrosync.syntax import parse_point
 
+    named = dict(parse_point(p) for p in points)
     m = _load(path)
+    taken = {b.name for b in m.bodies}
+    for label, (body, _) in named.items():
+        m.body_index(body)
+        if label in taken:
+            raise CliError(f"--point {label}=...: {label!r} is already a body's name")
     phases, extra = _operating_phases(m)
     r = machine_response(m, phases)
+    paths = {b.name: r.point(b.name).to_dict() for b in m.bodies}
+    paths.update({label: r.point(body, at).to_dict() for label, (body, at) in named.items()})
     data: dict[str, Any] = {
         "speed": m.speed,
         "phases": {e.name: float(a) for e, a in zip(m.exciters, phases, strict=True)},
-        "points": {b.name: r.point(b.name).to_dict() for b in m.bodies},
+        "points": paths,
         "supports": {f.support: f.to_dict() for f in r.support_forces()},
     }
     if as_json:
@@ -117,7 +153,7 @@ def response(path: Path, config: Any, sets: Any, as_json: bool) -> None:
     for s, d in data["supports"].items():
         rows += [(f"{s}: static force", d["static"], "N, N, N*m"),
                  (f"{s}: dynamic peak", d["dynamic_peak"], "N")]
-    print_table(f"steady-state response of {m.name} at its synchronous phases", rows)
+    print_table(f"steady-state response of {m.name} at its operating phases", rows)
     for n in extra["notes"]:
         typer.echo(f"warning: {n}", err=True)
 
@@ -272,6 +308,15 @@ def _paper_rows(summary: dict[str, Any], units: dict[str, str]) -> list[tuple[st
             if k not in ("motors", "warnings")]
 
 
+def _lock_label(lock: dict[str, Any]) -> str:
+    """``EXC - REF`` within a harmonic group; ``b phi_REF - a phi_EXC`` across groups
+    (:class:`vibrosync.machines.results.PhaseLock`: weights (-a, b))."""
+    w_exc, w_ref = lock.get("weights", (1, -1))
+    if (w_exc, w_ref) == (1, -1):
+        return f"{lock['exciter']} - {lock['reference']}"
+    return f"{w_ref} phi_{lock['reference']} - {-w_exc} phi_{lock['exciter']}"
+
+
 def _machine_rows(summary: dict[str, Any]) -> list[tuple[str, Any, str]]:
     """A machine run's digest (:meth:`vibrosync.machines.MachineSimulation.summary`) as
     (quantity, value, unit) rows: one number a row, each with its unit."""
@@ -291,7 +336,7 @@ def _machine_rows(summary: dict[str, Any]) -> list[tuple[str, Any, str]]:
     rows += [(f"{k}: mean speed", v, "rad/s") for k, v in summary.get("mean_speeds", {}).items()]
     lock_units = PhaseLock.units()
     for lock in summary.get("phase_differences", []):
-        label = f"{lock['exciter']} - {lock['reference']}"
+        label = _lock_label(lock)
         rows += [(f"{label}: phase difference", lock["mean"], lock_units["mean"]),
                  (f"{label}: drift", lock["drift"], lock_units["drift"]),
                  (f"{label}: locked", lock["locked"], "")]
