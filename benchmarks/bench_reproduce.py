@@ -37,6 +37,24 @@ run at load 1.5):
   averaging: 18 independent shooting problems (``averaged_phase_dynamics``, compiled
   flow), the two simulated locking ranges 7.5 s.  Nothing of it is redundant; it can
   only run beside the other stages.
+
+What was done: the maps drawn as images (``plotting.common.grid_map``; fig6's PNG and SVG
+byte-identical, fig2's PNG within one unit of 8-bit colour), ``stability_coefficient``
+and ``absorption_coefficient`` (H1, zeta alone: the same arrays), no copies of full-size
+result arrays, and the stages side by side in two spawned worker processes
+(``reproduce(workers=2)``, the default of the full run; ``vibrosync.reproduce.parallel``)
+with the longest chain (averaging of fig8 and fig9, then "beyond", then the centre runs)
+started first.  That chain, about 45 s, now sets the total.
+
+Measured (16:21 UTC, ``python3 benchmarks/bench_reproduce.py --compare-with SRC`` with SRC
+the ``src`` of main before these changes, its Numba cache warm; one run each, one after
+the other; load average 3.2 before, 3.2 between, 1.8 after): total of the run 53.5 s
+against 70.4 s (process wall 55.1 s against 72.7 s; CPU time of the process and its
+workers 71.2 s against 74.4 s); "beyond" 40.8 s against 25.7 s (it shares the cores with
+the other worker), fig2 10.3 s against 9.4 s, fig6 6.0 s against 8.0 s; every leaf of
+summary.json equal.  Two earlier runs of the pair at 16:14 and 16:17 UTC, with load
+coming and going: 50.5 s against 113.5 s (the other version's cache still cold) and
+116.8 s against 88.2 s (load average 3.2 rising to 6.4 during this version's run).
 """
 
 from __future__ import annotations
@@ -45,6 +63,7 @@ import argparse
 import json
 import math
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -68,15 +87,18 @@ def _load() -> str:
         return "?"
 
 
-def _run(src: Path, out: Path, quick: bool) -> tuple[float, dict]:
+def _run(src: Path, out: Path, quick: bool) -> tuple[float, float, dict]:
     code = (f"from vibrosync.reproduce import reproduce; "
             f"reproduce({str(out)!r}, quick={quick!r})")
     env = dict(os.environ, PYTHONPATH=str(src))
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     tic = time.perf_counter()
     subprocess.run([sys.executable, "-c", code], env=env, check=True,
                    stdout=subprocess.DEVNULL)
     wall = time.perf_counter() - tic
-    return wall, json.loads((out / "summary.json").read_text())
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+    return wall, cpu, json.loads((out / "summary.json").read_text())
 
 
 def leaves(node: object, path: tuple = ()) -> dict[tuple, object]:
@@ -126,28 +148,32 @@ def main() -> None:
     results = {}
     for label, src in sources:
         before = _load()
-        wall, summary = _run(src, root / label, args.quick)
-        results[label] = (wall, summary, before, _load())
+        wall, cpu, summary = _run(src, root / label, args.quick)
+        results[label] = (wall, summary, before, _load(), cpu)
     names = list(results["this"][1]["stages"])
     head = f"{'stage':<14}" + "".join(f"{lab:>10}" for lab in results) + f"{'last stop':>11}"
     print(f"vibrosync reproduce{' --quick' if args.quick else ''}, wall time per stage (s)")
     print(head)
     for name in names:
         row = f"{name:<14}"
-        for _wall, summary, _b, _a in results.values():
+        for _wall, summary, *_rest in results.values():
             st = summary["stages"].get(name)
             row += f"{st['wall_s']:>10.2f}" if st else f"{'-':>10}"
         last = LAST_STOP.get(name)
         print(row + (f"{last:>11.1f}" if last is not None else ""))
     row = f"{'total (run)':<14}"
-    for _wall, summary, _b, _a in results.values():
+    for _wall, summary, *_rest in results.values():
         row += f"{summary['meta']['wall_s']:>10.2f}"
     print(row + f"{LAST_STOP['total']:>11.1f}   target {TARGET:g}")
     row = f"{'process wall':<14}"
     for wall, *_ in results.values():
         row += f"{wall:>10.2f}"
     print(row)
-    for label, (_w, _s, before, after) in results.items():
+    row = f"{'process CPU':<14}"
+    for *_rest, cpu in results.values():
+        row += f"{cpu:>10.2f}"
+    print(row + "   (user + system time of the run and its workers)")
+    for label, (_w, _s, before, after, _c) in results.items():
         print(f"load average ({label}): before {before}, after {after}")
     if "other" in results:
         diffs = compare(results["this"][1], results["other"][1])
