@@ -28,19 +28,14 @@ def test_table3_theory_values_paper_convention() -> None:
 def test_consistent_convention_values() -> None:
     # Regression values of the consistent convention (J1/J2, atan2): fig8 1.00828, fig9
     # 0.43137 rad (quoted to 1e-5 rad), recomputed here by a separate minimal
-    # implementation of Eq. 10 (mu_21 = (n1^2 - 1)/D) and Eq. 22/27 written from MODEL.md.
+    # implementation of Eq. 10 (mu_21 = (n1^2 - 1)/D) and Eq. 22 written from MODEL.md
+    # (tests/eq22_reference.py), and Eq. 27 here.
     import math
 
-    def reference(p, eta_psi):
-        def mu21(k1, k2, m1, m2, eta):
-            n1, n2 = k1 / (m1 * p.wm**2), k2 / (m2 * p.wm**2)
-            return (n1 - 1) / ((1 - n1) * (1 - n2) - eta * n1)
+    from eq22_reference import eq22_coefficients
 
-        mx = mu21(p.kx1, p.kx2, p.M1, p.M2, p.M1 / p.M2)
-        mp = mu21(p.kpsi1, p.kpsi2, p.J1, p.J2, eta_psi)
-        a1, a2 = 3 * p.beta1 - p.beta2, 2 * p.beta1
-        A = mp * p.rl**2 / 4 * math.cos(a1) + mx / 2 * math.cos(a2)
-        B = -(mp * p.rl**2 / 4 * math.sin(a1) + mx / 2 * math.sin(a2))
+    def reference(p, eta_psi):
+        mp, A, B = eq22_coefficients(p, eta_psi)
         chi, h1 = math.atan2(B, A), mp * p.rl**2 * math.hypot(A, B)
         for th in (-chi % (2 * math.pi), (math.pi - chi) % (2 * math.pi)):
             if h1 * math.cos(th + chi) > 0:

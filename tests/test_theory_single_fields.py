@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+from eq22_reference import eq22_coefficients
 
 from vibrosync.theory.params import preset
 from vibrosync.theory.response import absorption_coefficient, amplitudes, poles
@@ -15,16 +16,8 @@ from vibrosync.theory.synchronization import stability_coefficient, sync_coeffic
 
 
 def _h1_reference(p, eta_psi: float) -> float:
-    # Eq. 10 (mu_21 = (n1^2 - 1)/D), Eq. 22 and Eq. 26 written out for one point
-    def mu21(k1, k2, m1, m2, eta):
-        n1, n2 = k1 / (m1 * p.wm**2), k2 / (m2 * p.wm**2)
-        return (n1 - 1) / ((1 - n1) * (1 - n2) - eta * n1)
-
-    mx = mu21(p.kx1, p.kx2, p.M1, p.M2, p.M1 / p.M2)
-    mp = mu21(p.kpsi1, p.kpsi2, p.J1, p.J2, eta_psi)
-    a1, a2 = 3 * p.beta1 - p.beta2, 2 * p.beta1
-    A = mp * p.rl**2 / 4 * math.cos(a1) + mx / 2 * math.cos(a2)
-    B = -(mp * p.rl**2 / 4 * math.sin(a1) + mx / 2 * math.sin(a2))
+    # Eq. 26 from the second implementation of Eq. 10 and Eq. 22 (tests/eq22_reference.py)
+    mp, A, B = eq22_coefficients(p, eta_psi)
     return p.eta1**2 * mp * p.rl**2 * math.hypot(A, B)
 
 

@@ -4,7 +4,7 @@ it is called with their outputs.
 Contract
 --------
 :func:`steps` lists one :class:`Step` per stage of
-:func:`~vibrosync.reproduce.runner.stage_titles` but "write", in that order.  A step's
+:func:`stage_titles` but "write", in that order.  A step's
 ``needs`` are the names of the stages whose outputs (or records) it takes; ``call(done)``
 runs the stage with ``done`` mapping at least those names to their :class:`Done`.  The
 serial runner runs the steps in order; the parallel runner
@@ -39,7 +39,7 @@ from vibrosync.reproduce.stages import (
 )
 from vibrosync.reproduce.stages.base import StageOutput
 
-__all__ = ["Done", "Step", "steps", "COST"]
+__all__ = ["Done", "Step", "steps", "stage_titles", "COST"]
 
 
 @dataclass(frozen=True)
@@ -100,6 +100,24 @@ def _tables(before: tuple[str, ...], done: Mapping[str, Done]) -> StageOutput:
     reasons = {n: done[n].record.reason for n in before if done[n].record.reason}
     return tables.run(_out(done, "fig7"), {t: _out(done, f"sim_{t}") for t in tags},
                       {t: _out(done, f"avg_{t}") for t in tags}, reasons)
+
+
+def stage_titles() -> list[tuple[str, str]]:
+    """(name, title) of every stage, in the order they run, the final "write" included."""
+    return [
+        ("modal", modal.TITLE),
+        *response.TITLES.items(),
+        *sync.TITLES.items(),
+        *[(f"avg_{fig}{suffix}", averaging.title(fig, m))
+          for fig in FIGURES_SIMULATED for suffix, m in MOTOR_MODELS],
+        *[(f"sim_{fig}{suffix}", simulation.title(fig, m))
+          for fig in FIGURES_SIMULATED for suffix, m in MOTOR_MODELS],
+        ("beyond", beyond.TITLE),
+        *[(f"centre_{fig}", centre.title(fig)) for fig in FIGURES_SIMULATED],
+        ("motor_map", motor_map.TITLE),
+        ("tables", tables.TITLE),
+        ("write", "Write report"),
+    ]
 
 
 def steps(quick: bool, cfg: Settings) -> list[Step]:

@@ -63,22 +63,11 @@ from vibrosync.reproduce.document import Figure
 from vibrosync.reproduce.execution import Finished, execute
 from vibrosync.reproduce.outcome import FAILED, OK, Outcome, StageRecord
 from vibrosync.reproduce.parallel import process_pool, run_parallel
-from vibrosync.reproduce.plan import Done, steps
+from vibrosync.reproduce.plan import Done, stage_titles, steps
 from vibrosync.reproduce.render_html import render_html
 from vibrosync.reproduce.render_json import render_json
 from vibrosync.reproduce.render_markdown import render_markdown
 from vibrosync.reproduce.settings import FIGURES_SIMULATED, MOTOR_MODELS, Settings, settings_for
-from vibrosync.reproduce.stages import (
-    averaging,
-    beyond,
-    centre,
-    modal,
-    motor_map,
-    response,
-    simulation,
-    sync,
-    tables,
-)
 from vibrosync.reproduce.stages.base import StageOutput
 
 __all__ = ["reproduce", "ReproduceResult", "ProgressCallback", "stage_titles",
@@ -97,24 +86,6 @@ FIGURE_STEMS = ("fig2_absorption_map", "fig3_amplitude_frequency", "fig4_time_re
                 "motor_map_verdicts")
 
 _T = TypeVar("_T", bound=StageOutput)
-
-
-def stage_titles() -> list[tuple[str, str]]:
-    """(name, title) of every stage, in the order they run, the final "write" included."""
-    return [
-        ("modal", modal.TITLE),
-        *response.TITLES.items(),
-        *sync.TITLES.items(),
-        *[(f"avg_{fig}{suffix}", averaging.title(fig, m))
-          for fig in FIGURES_SIMULATED for suffix, m in MOTOR_MODELS],
-        *[(f"sim_{fig}{suffix}", simulation.title(fig, m))
-          for fig in FIGURES_SIMULATED for suffix, m in MOTOR_MODELS],
-        ("beyond", beyond.TITLE),
-        *[(f"centre_{fig}", centre.title(fig)) for fig in FIGURES_SIMULATED],
-        ("motor_map", motor_map.TITLE),
-        ("tables", tables.TITLE),
-        ("write", "Write report"),
-    ]
 
 
 @dataclass(frozen=True)
