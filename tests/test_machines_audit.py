@@ -171,7 +171,7 @@ def test_simulate_table_names_a_lock_across_harmonics_by_its_theta():
     # two-to-one: theta = 2 phi_slow - phi_fast (PhaseLock weights (-1, 2)), not the
     # difference fast - slow
     rows = _wide("simulate", "--machine", EXAMPLES / "two-to-one.toml", "--t-end", "2")
-    assert rows["2 phi_slow - 1 phi_fast: phase difference"][1] == "rad"
+    assert rows["2 phi(slow) - phi(fast): phase difference"][1] == "rad"
     assert "fast - slow: phase difference" not in rows
 
 

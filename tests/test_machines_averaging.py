@@ -265,5 +265,5 @@ def test_sync_of_a_machine_file_at_two_harmonics_prints_the_averaging(cli, two_t
     assert a["locked_range"] == pytest.approx(list(res.locked_range), abs=1e-9)
     assert [s["stable"] for s in a["locked"]] == [s.stable for s in res.locked]
     t = cli("sync", "--machine", TWO_TO_ONE)
-    assert t.exit_code == 0 and "2 phi_slow - 1 phi_fast" in t.stdout
+    assert t.exit_code == 0 and "2 phi(slow) - phi(fast)" in t.stdout
     assert "lock 2 (stable)" in t.stdout

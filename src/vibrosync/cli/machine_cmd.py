@@ -163,6 +163,7 @@ def sync(path: Path, config: Any, sets: Any, as_json: bool) -> None:
     """``sync --machine``."""
     refuse_parameter_options(config, sets)
     from vibrosync.machines import synchronization
+    from vibrosync.machines.results import phase_formula
 
     m = _load(path)
     groups = synchronization(m)
@@ -188,7 +189,8 @@ def sync(path: Path, config: Any, sets: Any, as_json: bool) -> None:
     if avg is not None:
         (a, b), (na, nb) = avg.exciters, avg.harmonics
         g = math.gcd(na, nb)
-        rows.append(("averaging: theta", f"{nb // g} phi_{a} - {na // g} phi_{b}", "rad"))
+        rows.append(("averaging: theta", phase_formula(((nb // g, a), (-(na // g), b))),
+                     "rad"))
         rows.append((f"averaging: {b} supply f0", avg.f_nominal, "Hz"))
         rows.append(("averaging: locking range", avg.locked_range, "Hz"))
         rows.append(("averaging: theta_c", avg.theta_center, "rad"))
@@ -339,12 +341,14 @@ def _paper_rows(summary: dict[str, Any], units: dict[str, str]) -> list[tuple[st
 
 
 def _lock_label(lock: dict[str, Any]) -> str:
-    """``EXC - REF`` within a harmonic group; ``b phi_REF - a phi_EXC`` across groups
+    """``EXC - REF`` within a harmonic group; ``b phi(REF) - a phi(EXC)`` across groups
     (:class:`vibrosync.machines.results.PhaseLock`: weights (-a, b))."""
     w_exc, w_ref = lock.get("weights", (1, -1))
     if (w_exc, w_ref) == (1, -1):
         return f"{lock['exciter']} - {lock['reference']}"
-    return f"{w_ref} phi_{lock['reference']} - {-w_exc} phi_{lock['exciter']}"
+    from vibrosync.machines.results import phase_formula
+
+    return phase_formula(((w_exc, lock["exciter"]), (w_ref, lock["reference"])))
 
 
 def _machine_rows(summary: dict[str, Any]) -> list[tuple[str, Any, str]]:

@@ -32,7 +32,7 @@ from vibrosync.simulation.core import time_coordinate
 from vibrosync.simulation.events import run_segments
 from vibrosync.simulation.result import LOCK_DRIFT_TOL, SolverStats, _linear_fit, _period_mean
 
-__all__ = ["Run", "MachineSimulation", "PhaseLock", "PathMetrics"]
+__all__ = ["Run", "MachineSimulation", "PhaseLock", "PathMetrics", "phase_formula"]
 
 
 @dataclass
@@ -106,6 +106,17 @@ def _max_steps() -> int:
     return MAX_STEPS
 
 
+def phase_formula(terms: Any) -> str:
+    """A weighted sum of rotor phases as text, the positive terms first: ``((-1, "fast"),
+    (3, "slow"))`` gives ``3 phi(slow) - phi(fast)``."""
+    text = ""
+    for k, (w, name) in enumerate(sorted(terms, key=lambda wn: -wn[0])):
+        sign = "-" if w < 0 else ("+" if k else "")
+        mag = "" if abs(w) == 1 else f"{abs(w)} "
+        text += f"{' ' if k else ''}{sign}{' ' if k else ''}{mag}phi({name})"
+    return text
+
+
 @dataclass(frozen=True)
 class PhaseLock(ResultMixin):
     """Phase difference of an exciter to a reference exciter over a window:
@@ -130,14 +141,7 @@ class PhaseLock(ResultMixin):
     @property
     def definition(self) -> str:
         """The phase difference as a formula, e.g. ``3 phi(slow) - phi(fast)``."""
-        terms = sorted(((self.weights[0], self.exciter), (self.weights[1], self.reference)),
-                       key=lambda wn: -wn[0])
-        text = ""
-        for k, (w, name) in enumerate(terms):
-            sign = "-" if w < 0 else ("+" if k else "")
-            mag = "" if abs(w) == 1 else f"{abs(w)} "
-            text += f"{' ' if k else ''}{sign}{' ' if k else ''}{mag}phi({name})"
-        return text
+        return phase_formula(((self.weights[0], self.exciter), (self.weights[1], self.reference)))
 
     def to_dict(self) -> dict[str, Any]:
         """The fields, and the difference as a formula (``definition``)."""
