@@ -28,9 +28,9 @@ from vibrosync.errors import ParameterError, SimulationError
 from vibrosync.integrate.status import Status
 from vibrosync.machines.description import Machine
 from vibrosync.machines.linear import STANDARD_GRAVITY, PathMetrics
-from vibrosync.simulation.core import time_coordinate
 from vibrosync.simulation.events import run_segments
 from vibrosync.simulation.result import LOCK_DRIFT_TOL, SolverStats, _linear_fit, _period_mean
+from vibrosync.simulation.samples import RunSamples, time_coordinate
 
 __all__ = ["Run", "MachineSimulation", "PhaseLock", "PathMetrics", "phase_formula"]
 
@@ -204,7 +204,6 @@ class MachineSimulation:
         (its state names and theta = n phi1 - phi2, the same state order), so that it has
         the digest, lock test and NetCDF of a run of :func:`vibrosync.simulation.simulate`.
         ``params``, ``mount``: the machine's (:func:`vibrosync.machines.paper_params`)."""
-        from vibrosync.simulation.core import _dataset
         from vibrosync.simulation.events import Kick
         from vibrosync.simulation.result import SimulationResult
 
@@ -212,7 +211,8 @@ class MachineSimulation:
                                         "EB1.phi", "EB2.phi"):
             raise ParameterError("to_simulation_result: not a run of the paper's machine "
                                  "(vibrosync.machines.paper)", field_name="machine")
-        data = _dataset(params, self.motors, list(self.n_states), self.t, self.states)
+        # the run's samples; the Dataset is built when first asked for, as for simulate()
+        data = RunSamples.of_run(params, self.n_states, self.t, self.states)
         events = tuple(Kick(t=t, rotor=i + 1, dphi=d) for t, i, d in self.kicks)
         opts = {"backend": "generated", "rtol": self.options["rtol"],
                 "atol": self.options["atol"], "exact_rotation": self.options["exact_rotation"],

@@ -7,7 +7,7 @@ import inspect
 import math
 import mmap
 from collections.abc import Callable, Mapping, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
@@ -23,14 +23,10 @@ from vibrosync.machine.sizing import (
 from vibrosync.simulation.backends import MAX_STEPS, _run_compiled, _run_scipy, resolve_method
 from vibrosync.simulation.events import Kick
 from vibrosync.simulation.result import SimulationResult
-from vibrosync.simulation.samples import RunSamples, time_coordinate
+from vibrosync.simulation.samples import RunSamples
 from vibrosync.theory.params import Params
 
-if TYPE_CHECKING:
-    import xarray as xr
-
-__all__ = ["simulate", "simulate_options", "RTOL_RANGE", "ATOL_RANGE", "DOP853_STABILITY",
-           "time_coordinate"]  # time_coordinate: from vibrosync.simulation.samples
+__all__ = ["simulate", "simulate_options", "RTOL_RANGE", "ATOL_RANGE", "DOP853_STABILITY"]
 
 
 def _positive(name: str, value: Any, unit: str) -> float:
@@ -454,12 +450,3 @@ def _finish(run: _Run, status: str, t_fail: float | None, k_out: int, stats: Any
         params=run.params, motors=tuple(run.pair), events=tuple(run.kicks),
         options=dict(run.options),
     )
-
-
-def _dataset(params: Params, pair: Sequence[Any], n_states: Sequence[int], t: np.ndarray,
-             arr: np.ndarray) -> xr.Dataset:
-    """The samples of a run of the paper's machine as a Dataset
-    (:meth:`RunSamples.to_dataset`; ``pair``: the motor models, one per entry of
-    ``n_states``)."""
-    return RunSamples.of_run(params, n_states, t, arr).to_dataset()
-
