@@ -78,22 +78,6 @@ def machine_parameter_unit(machine: Any, parameter: str) -> str:
     return next((str(f.metadata.get("unit", "")) for f in fields(motor) if f.name == attr), "")
 
 
-def _partner(machine: Any, i: int) -> int | None:
-    """The exciter whose phase lock with exciter i the search judges (module docstring):
-    another of its harmonic, else the first exciter of the lowest harmonic (or, for that
-    one, the first of the next harmonic); None for a machine of one exciter."""
-    ex = machine.exciters
-    same = [k for k, e in enumerate(ex) if e.harmonic == ex[i].harmonic and k != i]
-    if same:
-        return same[0]
-    firsts = [next(k for k, e in enumerate(ex) if e.harmonic == n)
-              for n in sorted({e.harmonic for e in ex})]
-    others = [k for k in firsts if k != i]
-    if not others:
-        return None
-    return others[0]
-
-
 def machine_lock_range(
     machine: Any,
     parameter: str = "f2",
@@ -136,8 +120,7 @@ def machine_lock_range(
     except ParameterError:
         layout = None
     ex = machine.exciters
-    partner = _partner(machine, i)
-    if layout is None and partner is None:
+    if layout is None and len(ex) < 2:
         raise ParameterError(f"parameter = {parameter!r}: {label} has no other exciter to "
                              "lock to (it is the machine's only one)", field_name="parameter")
     start = float(getattr(motors[i], attr))
@@ -154,9 +137,10 @@ def machine_lock_range(
             res = run.to_simulation_result(*layout)
             lk = res.lock(t_end - window, t_end, drift_tol=DRIFT_TOL)
             return LockProbe(value, bool(lk.locked), lk.theta, float(lk.drift))
-        pair = {ex[i].name, ex[partner].name}
+        # the first phase lock of the run that holds the detuned exciter (the order of
+        # MachineSimulation.phase_locks: its harmonic group first, then across harmonics)
         pl = next(p for p in run.phase_locks(t_end - window, t_end)
-                  if {p.exciter, p.reference} == pair)
+                  if ex[i].name in (p.exciter, p.reference))
         # pl: weights[0] phi_exciter + weights[1] phi_reference; theta falls as the
         # detuned exciter speeds up
         w = pl.weights[0] if pl.exciter == ex[i].name else pl.weights[1]
