@@ -229,5 +229,6 @@ def test_paper_file_simulation_sweep_gives_the_paper_machines_record(paper_machi
     # the exciters are at 1:3: their lock is theta = 3 phi(EB1) - phi(EB2) (PhaseLock
     # across harmonics), not locked after 3 s, as the paper record says too
     assert "EB2.phase" in b and "EB1.phase" not in b
+    assert (b["EB2.phase"].attrs["units"], b["EB2.drift"].attrs["units"]) == ("rad", "rad/s")
     assert bool(b["EB2.locked"].values[0]) == bool(b["locked_after"].values[0]) is False
     assert "EB1.mean_speed" in b and "IB.stroke" in b

@@ -32,7 +32,8 @@ from vibrosync.simulation.events import run_segments
 from vibrosync.simulation.result import LOCK_DRIFT_TOL, SolverStats, _linear_fit, _period_mean
 from vibrosync.simulation.samples import RunSamples, time_coordinate
 
-__all__ = ["Run", "MachineSimulation", "PhaseLock", "PathMetrics", "phase_formula"]
+__all__ = ["Run", "MachineSimulation", "PhaseLock", "PathMetrics", "phase_formula",
+           "lock_pairs"]
 
 
 @dataclass
@@ -115,6 +116,24 @@ def phase_formula(terms: Any) -> str:
         mag = "" if abs(w) == 1 else f"{abs(w)} "
         text += f"{' ' if k else ''}{sign}{' ' if k else ''}{mag}phi({name})"
     return text
+
+
+def lock_pairs(machine: Machine) -> tuple[tuple[int, int, tuple[int, int], int], ...]:
+    """The phase differences :meth:`MachineSimulation.phase_locks` reports, in its order:
+    (exciter, reference, weights, rotor whose speed over its harmonic sets the averaging
+    period) as exciter indices -- within each harmonic group, ascending, every exciter but
+    the first against the first, weights (1, -1); then the first exciter of each higher
+    harmonic n against the first of the lowest n0, weights (-n0/g, n/g), g = gcd(n, n0)."""
+    ex = machine.exciters
+    groups = [[i for i, e in enumerate(ex) if e.harmonic == n]
+              for n in sorted({e.harmonic for e in ex})]
+    out = [(i, idx[0], (1, -1), idx[0]) for idx in groups for i in idx[1:]]
+    for idx in groups[1:]:
+        base = groups[0][0]
+        n, n0 = ex[idx[0]].harmonic, ex[base].harmonic
+        g = math.gcd(n, n0)
+        out.append((idx[0], base, (-(n0 // g), n // g), base))
+    return tuple(out)
 
 
 @dataclass(frozen=True)
@@ -280,8 +299,6 @@ class MachineSimulation:
         sel = self._window(t0, t1)
         i0 = 3 * len(self.machine.bodies)
         ex = self.machine.exciters
-        groups = [[i for i, e in enumerate(ex) if e.harmonic == n]
-                  for n in sorted({e.harmonic for e in ex})]
 
         def lock(i: int, ref: int, weights: tuple[int, int], period_of: int) -> PhaseLock:
             d = (weights[0] * self.states[sel, i0 + i]
@@ -295,14 +312,7 @@ class MachineSimulation:
             return PhaseLock(ex[i].name, ex[ref].name, float(wrap_pi(mean)), float(slope),
                              bool(abs(slope) < LOCK_DRIFT_TOL), weights)
 
-        out = [lock(i, idx[0], (1, -1), idx[0]) for idx in groups for i in idx[1:]]
-        base = groups[0][0] if groups else 0
-        n0 = ex[base].harmonic if groups else 1
-        for idx in groups[1:]:
-            n = ex[idx[0]].harmonic
-            g = math.gcd(n, n0)
-            out.append(lock(idx[0], base, (-(n0 // g), n // g), base))
-        return tuple(out)
+        return tuple(lock(*pair) for pair in lock_pairs(self.machine))
 
     def point_path(self, body: str, at: tuple[float, float] | None = None, t0: float = 0.0,
                    t1: float | None = None) -> tuple[np.ndarray, np.ndarray]:

@@ -44,10 +44,12 @@ executor given they run in the client (``default_executor = "serial"``).
 per point, storing the numbers of :meth:`~vibrosync.machines.MachineSimulation.summary`
 (what ``simulate --machine --json`` prints for a machine not laid out as the paper's):
 ``EXCITER.mean_speed`` (rad/s), for each exciter after the first of its harmonic group
-``EXCITER.phase`` (the period-mean phase difference to the first, rad), ``EXCITER.drift``
-(rad/s) and ``EXCITER.locked`` (1/0), each body's ``BODY.stroke``, ``BODY.axis_ratio``,
-``BODY.angle``, ``BODY.peak_acceleration_g`` over the summary's window, and the run's
-status and message.  A point whose machine is laid out as the paper's
+``EXCITER.phase`` (the period-mean phase difference to the first, rad), and for the first
+exciter of each higher harmonic its theta against the first of the lowest
+(:class:`vibrosync.machines.results.PhaseLock`, e.g. 3 phi(EB1) - phi(EB2)),
+``EXCITER.drift`` (rad/s) and ``EXCITER.locked`` (1/0), each body's ``BODY.stroke``,
+``BODY.axis_ratio``, ``BODY.angle``, ``BODY.peak_acceleration_g`` over the summary's
+window, and the run's status and message.  A point whose machine is laid out as the paper's
 (:func:`vibrosync.machines.paper_params`, e.g. ``examples/machines/paper-fig8.toml``) also
 stores what ``simulate --machine`` prints for it, the record of the paper machine's
 simulation sweep (:class:`vibrosync.sweep.SimulationPoint`: ``theta_after``,
@@ -335,15 +337,17 @@ def _paper_layout(machine: Any) -> tuple[Any, Any] | None:
 
 
 def _simulation_units(machine: Any) -> dict[str, str]:
+    from vibrosync.machines.results import lock_pairs
+
     units = {}
     if _paper_layout(machine) is not None:
         from vibrosync.sweep.simulation_point import SimulationPoint
 
         units.update(SimulationPoint().units)
     units.update({f"{e.name}.mean_speed": "rad/s" for e in machine.exciters})
-    for _, group in _groups(machine):
-        for e in group[1:]:
-            units.update({f"{e}.phase": "rad", f"{e}.drift": "rad/s", f"{e}.locked": "1"})
+    for i, *_ in lock_pairs(machine):  # the phase differences the run's summary holds
+        e = machine.exciters[i].name
+        units.update({f"{e}.phase": "rad", f"{e}.drift": "rad/s", f"{e}.locked": "1"})
     for b in machine.bodies:
         units.update({f"{b.name}.{_PATH_ATTR[q]}": MACHINE_QUANTITIES[q] for q in _PATH})
     return units
