@@ -144,3 +144,32 @@ def test_the_command_takes_the_number_of_workers(cli, tmp_path, monkeypatch):
     bad = cli("reproduce", "--out", tmp_path / "c", "-w", 0)
     assert bad.exit_code == 2 and "--workers = 0: must be >= 1" in bad.stderr
     assert not (tmp_path / "c").exists()
+
+
+def test_the_stage_workers_leave_ctrl_c_to_the_run_and_are_terminated_on_failure():
+    # the full run's pool is started as the sweeps' local pools are: its workers ignore
+    # SIGINT (the run handles Ctrl-C and stops them), run one Numba thread, and a failure
+    # terminates a worker still busy with another stage instead of waiting for it
+    import signal
+    import time
+
+    import numba
+
+    from vibrosync.reproduce.parallel import process_pool
+    from vibrosync.sweep.executors import terminate_pool
+
+    pool = process_pool(1)
+    try:
+        assert pool.submit(signal.getsignal, signal.SIGINT).result() == signal.SIG_IGN
+        assert pool.submit(numba.get_num_threads).result() == 1
+        busy = pool.submit(time.sleep, 60.0)
+        time.sleep(0.2)
+        procs = list(pool._processes.values())
+        tic = time.monotonic()
+        terminate_pool(pool)
+        for proc in procs:
+            proc.join(timeout=10.0)
+            assert not proc.is_alive()
+        assert time.monotonic() - tic < 10.0 and busy.done()
+    finally:
+        pool.shutdown(wait=False, cancel_futures=True)

@@ -25,7 +25,6 @@ parallelism.  An executor may also be passed in (e.g. threads, for a test).
 
 from __future__ import annotations
 
-import multiprocessing
 from collections.abc import Callable, Mapping
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
 from pathlib import Path
@@ -34,21 +33,16 @@ from vibrosync.reproduce.execution import Finished, execute
 from vibrosync.reproduce.plan import COST, Done, Step, steps
 from vibrosync.reproduce.settings import settings_for
 from vibrosync.sweep import shutdown_pools
+from vibrosync.sweep.executors import spawn_pool
 
 __all__ = ["run_parallel", "process_pool"]
 
 
 def process_pool(workers: int) -> ProcessPoolExecutor:
-    """A pool of ``workers`` spawned processes with one Numba thread each."""
-    return ProcessPoolExecutor(max_workers=workers,
-                               mp_context=multiprocessing.get_context("spawn"),
-                               initializer=_one_thread)
-
-
-def _one_thread() -> None:
-    import numba
-
-    numba.set_num_threads(1)
+    """A pool of ``workers`` spawned processes with one Numba thread each, started as the
+    sweeps' local workers are (:func:`vibrosync.sweep.executors.spawn_pool`: Ctrl-C left
+    to this process, which terminates them; they exit if it dies)."""
+    return spawn_pool(workers, numba_threads=1)
 
 
 def _work(name: str, title: str, done: Mapping[str, Done], out_dir: Path,

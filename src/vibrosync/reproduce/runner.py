@@ -69,6 +69,7 @@ from vibrosync.reproduce.render_json import render_json
 from vibrosync.reproduce.render_markdown import render_markdown
 from vibrosync.reproduce.settings import FIGURES_SIMULATED, MOTOR_MODELS, Settings, settings_for
 from vibrosync.reproduce.stages.base import StageOutput
+from vibrosync.sweep.executors import terminate_pool
 
 __all__ = ["reproduce", "ReproduceResult", "ProgressCallback", "stage_titles",
            "remove_stale", "FIGURE_STEMS"]
@@ -268,7 +269,7 @@ def reproduce(
         try:
             outcome = _run_side_by_side(st, out, quick, cfg, pool, workers)
         except BaseException:  # Ctrl-C, an OutputError: do not wait for the other stages
-            pool.shutdown(wait=False, cancel_futures=True)
+            terminate_pool(pool)
             raise
         pool.shutdown()
     # writing is the last stage; its record is included in what it writes

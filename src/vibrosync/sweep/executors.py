@@ -64,18 +64,46 @@ def _watch_parent(parent_pid: int) -> None:
             os._exit(0)
 
 
-def _worker_init(parent_pid: int) -> None:
+def _worker_init(parent_pid: int, numba_threads: int | None = None) -> None:
     """Start-up of each local worker process.
 
     SIGINT is ignored: Ctrl-C in a terminal reaches the whole process group, and the
     client stops its workers itself (terminate), so no worker prints a traceback.  A
     daemon thread ends the worker when its client dies without shutting the pool down
     (SIGKILL): the worker is then re-parented and its parent pid changes.
+    ``numba_threads``: the workers' number of Numba threads (None: Numba's default).
     """
+    if numba_threads is not None:
+        import numba
+
+        numba.set_num_threads(numba_threads)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     threading.Thread(
         target=_watch_parent, args=(parent_pid,), daemon=True, name="vibrosync-watch-client"
     ).start()
+
+
+def spawn_pool(n: int, numba_threads: int | None = None) -> cf.ProcessPoolExecutor:
+    """A new pool of ``n`` ``spawn`` worker processes started by :func:`_worker_init`
+    (Ctrl-C left to the client, exit when the client dies), each with ``numba_threads``
+    Numba threads when given; :func:`terminate_pool` stops it at once."""
+    return cf.ProcessPoolExecutor(
+        max_workers=n,
+        mp_context=multiprocessing.get_context("spawn"),
+        initializer=_worker_init,
+        initargs=(os.getpid(), numba_threads),
+    )
+
+
+def terminate_pool(pool: cf.ProcessPoolExecutor) -> None:
+    """Stop a process pool now (Ctrl-C, a fatal error): cancel what has not started and
+    terminate its workers instead of waiting for the tasks they run."""
+    _quiet_aborted_pool_threads()
+    procs = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in procs:
+        if proc.is_alive():
+            proc.terminate()
 
 
 def _local_pool(n: int) -> cf.ProcessPoolExecutor:
@@ -88,12 +116,7 @@ def _local_pool(n: int) -> cf.ProcessPoolExecutor:
     """
     pool = _POOLS.get(n)
     if pool is None:
-        pool = cf.ProcessPoolExecutor(
-            max_workers=n,
-            mp_context=multiprocessing.get_context("spawn"),
-            initializer=_worker_init,
-            initargs=(os.getpid(),),
-        )
+        pool = spawn_pool(n)
         _POOLS[n] = pool
     return pool
 
@@ -205,14 +228,9 @@ class ExecutorBackend(Backend):
         the tasks they run; completed chunks are already in the store."""
         if self.cached is None:
             return
-        _quiet_aborted_pool_threads()
         if _POOLS.get(self.cached) is self.executor:
             del _POOLS[self.cached]
-        procs = list(getattr(self.executor, "_processes", {}).values())
-        self.executor.shutdown(wait=False, cancel_futures=True)
-        for proc in procs:
-            if proc.is_alive():
-                proc.terminate()
+        terminate_pool(self.executor)
 
     def broken(self) -> bool:
         """Replace a broken cached pool by a fresh one; False if the pool is the caller's."""
