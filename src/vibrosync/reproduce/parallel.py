@@ -14,9 +14,9 @@ the stages, so the report and ``summary.json`` are those of the serial run (the 
 times apart); a stage that failed or was not available is recorded as in the serial run.
 :class:`~vibrosync.errors.OutputError` from a worker stops the run, as there.
 
-``progress`` is called as by the serial runner, "start" when a stage is handed to a
-worker and its status when it comes back, so the stages appear in the order they start
-and end, each with its ``index`` in the stage list.
+Progress is reported through the serial runner's own calls (``on_start`` when a stage is
+handed to a worker, ``on_end`` with its record when it comes back), so the stages appear
+in the order they start and end, each with its index in the stage list.
 
 Workers are ``spawn`` processes (never forked from a process whose Numba threads may have
 started, docs/PERFORMANCE.md), each with one Numba thread: the workers are the
@@ -30,6 +30,7 @@ from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExe
 from pathlib import Path
 
 from vibrosync.reproduce.execution import Finished, execute
+from vibrosync.reproduce.outcome import StageRecord
 from vibrosync.reproduce.plan import COST, Done, Step, steps
 from vibrosync.reproduce.settings import settings_for
 from vibrosync.sweep import shutdown_pools
@@ -76,15 +77,16 @@ def _priorities(plan: list[Step]) -> dict[str, float]:
 def run_parallel(
     plan: list[Step],
     titles: Mapping[str, str],
-    index: Mapping[str, int],
-    total: int,
     out_dir: Path,
     quick: bool,
     executor: Executor,
     workers: int,
-    progress: Callable[..., None] | None,
+    on_start: Callable[[str], None] | None = None,
+    on_end: Callable[[StageRecord], None] | None = None,
 ) -> dict[str, Finished]:
-    """Run every step of ``plan`` on ``executor`` (at most ``workers`` at a time)."""
+    """Run every step of ``plan`` on ``executor`` (at most ``workers`` at a time);
+    ``on_start(name)`` as a step is handed to a worker, ``on_end(record)`` as it comes
+    back (the serial runner's progress calls)."""
     prio = _priorities(plan)
     waiting = list(plan)
     running: dict[Future, str] = {}
@@ -95,9 +97,8 @@ def run_parallel(
             ready.sort(key=lambda s: -prio[s.name])
             for s in ready[: max(workers - len(running), 0)]:
                 waiting.remove(s)
-                if progress is not None:
-                    progress(s.name, "start", index=index[s.name], total=total,
-                             title=titles[s.name])
+                if on_start is not None:
+                    on_start(s.name)
                 done = {n: Done(finished[n].output, finished[n].record) for n in s.needs}
                 running[executor.submit(_work, s.name, titles[s.name], done, out_dir,
                                         quick)] = s.name
@@ -108,10 +109,8 @@ def run_parallel(
                 name = running.pop(fut)
                 fin = fut.result()  # OutputError (or a broken worker) stops the run
                 finished[name] = fin
-                if progress is not None:
-                    rec = fin.record
-                    progress(name, rec.status, wall_s=round(rec.wall_s, 3),
-                             message=rec.message)
+                if on_end is not None:
+                    on_end(fin.record)
     except BaseException:
         for fut in running:
             fut.cancel()

@@ -165,10 +165,14 @@ class _Stages:
         index = len(self.records)
         if self.order[index] != name:  # the list of stage_titles() is the contract
             raise AssertionError(f"stage {name!r} runs where {self.order[index]!r} belongs")
-        if self.progress is not None:
-            self.progress(name, "start", index=index, total=self.total,
-                          title=self.titles[name])
+        self.announce(name)
         return time.perf_counter()
+
+    def announce(self, name: str) -> None:
+        """Progress: stage ``name`` starts (its index in the stage list, the total)."""
+        if self.progress is not None:
+            self.progress(name, "start", index=self.index[name], total=self.total,
+                          title=self.titles[name])
 
     def record(self, name: str, t0: float, status: str, message: str, detail: str = "",
                run_status: str = "") -> StageRecord:
@@ -300,8 +304,8 @@ def _run_side_by_side(st: _Stages, out: Path, quick: bool, cfg: Settings, execut
                       workers: int) -> Outcome:
     """Every stage but "write" on ``executor``, merged in the order of the stage list."""
     plan = steps(quick, cfg)
-    finished = run_parallel(plan, st.titles, st.index, st.total, out, quick, executor,
-                            workers, st.progress)
+    finished = run_parallel(plan, st.titles, out, quick, executor, workers,
+                            on_start=st.announce, on_end=st.notify)
     for step in plan:
         st.merge(finished[step.name])
     return _outcome(st, out, quick, cfg, {n: f.output for n, f in finished.items()})
