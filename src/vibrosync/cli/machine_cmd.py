@@ -318,8 +318,8 @@ def _settling_notes(run: Any, window: Any) -> list[str]:
     rule = 2 * sum(e.static_moment for e in m.exciters) / sum(t.mass for t in m.totals())
     out = []
     for b in m.bodies:
-        a = run.path_metrics(b.name, None, (t0, tm)).stroke
-        c = run.path_metrics(b.name, None, (tm, t1)).stroke
+        a = run.stroke(b.name, None, (t0, tm))
+        c = run.stroke(b.name, None, (tm, t1))
         if abs(a - c) > max(_SETTLED_TOL * max(a, c), _SETTLED_FLOOR * rule):
             out.append(f"{b.name}'s path has not settled over the window {t0:g}-{t1:g} s "
                        f"(stroke {a:.3g} m in its first half, {c:.3g} m in its second): "

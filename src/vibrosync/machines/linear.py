@@ -248,6 +248,42 @@ class PointMotion(PathMetrics):
         return out
 
 
+def diameter(p: np.ndarray) -> float:
+    """Largest distance between two of the points p (k, 2): between two vertices of their
+    convex hull, taken a block of vertices at a time (a closed orbit sampled finely puts
+    nearly every sample on its hull, and the array of all pairs of 10^4 vertices would
+    take 1.6 GB)."""
+    hull = _hull(p)
+    best = 0.0
+    for i in range(0, len(hull), 256):
+        d = hull[i:i + 256, None, :] - hull[None, :, :]
+        best = max(best, float(np.max(np.sum(d * d, axis=-1))))
+    return math.sqrt(best)
+
+
+def _hull(p: np.ndarray) -> np.ndarray:
+    """Convex hull vertices of 2-d points (Andrew's monotone chain): the largest chord of a
+    set is between two of them."""
+    pts = np.unique(p, axis=0)
+    if len(pts) < 3:
+        return pts
+
+    def cross(o: Any, a: Any, b: Any) -> float:
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower: list[Any] = []
+    for q in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], q) <= 0:
+            lower.pop()
+        lower.append(q)
+    upper: list[Any] = []
+    for q in pts[::-1]:
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], q) <= 0:
+            upper.pop()
+        upper.append(q)
+    return np.array(lower[:-1] + upper[:-1])
+
+
 def path_metrics(amplitudes: tuple[np.ndarray, ...], harmonics: tuple[int, ...],
                  speed: float) -> tuple[float, float, float, float]:
     """(stroke, axis_ratio, angle, peak acceleration) of u = sum Re[U_n e^{i n tau}]; a
@@ -274,9 +310,7 @@ def path_metrics(amplitudes: tuple[np.ndarray, ...], harmonics: tuple[int, ...],
         ph = np.outer(np.exp(1j * n * tau), U)
         pos += np.real(ph)
         acc -= (n * speed) ** 2 * np.real(ph)
-    diff = pos[:, None, :] - pos[None, :, :]
-    stroke = float(np.sqrt(np.max(np.sum(diff * diff, axis=-1))))
-    return stroke, ratio, angle, float(np.max(np.hypot(acc[:, 0], acc[:, 1])))
+    return diameter(pos), ratio, angle, float(np.max(np.hypot(acc[:, 0], acc[:, 1])))
 
 
 @dataclass(frozen=True)

@@ -27,7 +27,7 @@ from vibrosync._numeric import wrap_pi
 from vibrosync.errors import ParameterError, SimulationError
 from vibrosync.integrate.status import Status
 from vibrosync.machines.description import Machine
-from vibrosync.machines.linear import STANDARD_GRAVITY, PathMetrics
+from vibrosync.machines.linear import STANDARD_GRAVITY, PathMetrics, diameter
 from vibrosync.simulation.events import run_segments
 from vibrosync.simulation.result import LOCK_DRIFT_TOL, SolverStats, _linear_fit, _period_mean
 from vibrosync.simulation.samples import RunSamples, time_coordinate
@@ -329,6 +329,14 @@ class MachineSimulation:
         return self.t[sel], np.column_stack([x + (c - 1) * px - s * py,
                                              y + s * px + (c - 1) * py])
 
+    def stroke(self, body: str, at: tuple[float, float] | None = None,
+               window: tuple[float, float] | None = None) -> float:
+        """The stroke of :meth:`path_metrics` alone (m): the largest chord of the point's
+        path over the window, without its axes and accelerations."""
+        t0, t1 = window or self.default_window()
+        _, u = self.point_path(body, at, t0, t1)
+        return diameter(u - u.mean(axis=0))
+
     def path_metrics(self, body: str, at: tuple[float, float] | None = None,
                      window: tuple[float, float] | None = None) -> PathMetrics:
         """Stroke, axis ratio, angle and peak acceleration of a point over a window
@@ -344,9 +352,7 @@ class MachineSimulation:
         lam, vec = np.linalg.eigh(cov)
         angle = math.atan2(vec[1, 1], vec[0, 1]) % math.pi
         ratio = math.sqrt(max(lam[0], 0.0) / lam[1]) if lam[1] > 0 else 0.0
-        hull = _hull(v)
-        d = hull[:, None, :] - hull[None, :, :]
-        stroke = float(np.sqrt(np.max(np.sum(d * d, axis=-1))))
+        stroke = diameter(v)
         acc = self._point_acceleration(b, at, self._window(t0, t1))
         return PathMetrics(body, (float(at[0]), float(at[1])), stroke, ratio, angle,
                            float(np.max(np.hypot(acc[:, 0], acc[:, 1]))) / STANDARD_GRAVITY)
@@ -384,26 +390,3 @@ class MachineSimulation:
         out["paths"] = {b.name: self.path_metrics(b.name, None, (t0, t1)).to_dict()
                         for b in self.machine.bodies}
         return out
-
-
-def _hull(p: np.ndarray) -> np.ndarray:
-    """Convex hull vertices of 2-d points (Andrew's monotone chain): the largest chord of a
-    set is between two of them."""
-    pts = np.unique(p, axis=0)
-    if len(pts) < 3:
-        return pts
-
-    def cross(o: Any, a: Any, b: Any) -> float:
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower: list[Any] = []
-    for q in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], q) <= 0:
-            lower.pop()
-        lower.append(q)
-    upper: list[Any] = []
-    for q in pts[::-1]:
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], q) <= 0:
-            upper.pop()
-        upper.append(q)
-    return np.array(lower[:-1] + upper[:-1])
