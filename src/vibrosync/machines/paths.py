@@ -91,10 +91,9 @@ def _catalogue(machine: Machine) -> dict[str, str]:
 def _named_motor_class(name: str) -> type:
     """The model class a motor name is sized as (:func:`vibrosync.machines.motors.
     sized_motors`; :data:`vibrosync.machines.description.MOTOR_NAMES`)."""
-    from vibrosync.machine import motors as mm
+    from vibrosync.machines.files import _MOTOR_CLASSES  # the file reader's table
 
-    return {"kloss": mm.KlossMotor, "dq": mm.DQMotor, "ideal": mm.IdealDrive,
-            "free": mm.FreeRotor}[name]
+    return _MOTOR_CLASSES[name]
 
 
 def field_paths(machine: Machine) -> tuple[str, ...]:
